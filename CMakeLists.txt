@@ -13,6 +13,10 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -g1 -DNDEBUG")  # RAYFARM_CHECK stays on regard
 add_compile_options(-ffp-contract=off -fno-fast-math)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Executables find run-time modules (common/image/oiio) in ../lib: build/bin and build/tests
+# find build/lib, an installed bin/ finds the lib/ beside it.
+set(CMAKE_BUILD_RPATH "\$ORIGIN/../lib")
+set(CMAKE_INSTALL_RPATH "\$ORIGIN/../lib")
 
 # Every dependency of the design, found once (see deploy/install-deps.sh for the packages).
 find_package(PkgConfig REQUIRED)

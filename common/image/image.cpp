@@ -1,76 +1,103 @@
-// Reading and writing images through OpenImageIO. Everything in memory is linear float RGB;
-// the encoding (bit depth, transfer curve) is decided here, at the file boundary, so that the
-// renderer never sees an sRGB-encoded value.
+// Image files, through the OpenImageIO module that is loaded on the first call that needs it.
+// OpenImageIO 2.4 links ~260 shared libraries; resolving their ~157k symbols took 0.2 s of
+// every process start (72% of `rayfarm --help`, measured with perf), paid even by a worker
+// whose scene has no texture. The checks that need no image library stay here, so that bad
+// input is refused without loading it.
 #include "common/image/image.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-#include <unistd.h>
+#include <dlfcn.h>
 
-#include <algorithm>
-#include <atomic>
-#include <cctype>
-#include <cmath>
-#include <cstdint>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <limits>
-#include <memory>
+#include <glm/gtc/type_ptr.hpp>
 #include <system_error>
+#include <type_traits>
 
-#include "common/image/srgb.h"
+#include "common/image/image_module.h"
 
 namespace rayfarm::image {
 namespace {
 
 namespace fs = std::filesystem;
 
-// How samples are stored in the file we write or read.
-enum class Storage { kUint8, kUint16, kFloat };
+// The module reads into and writes from the pixel vector directly, as 3 floats per pixel.
+static_assert(sizeof(Color) == 3 * sizeof(float) && std::is_standard_layout_v<Color>);
 
-// A corrupt header can claim any size; refusing absurd ones turns a bad_alloc (or an
-// overflowing size computation) into an ordinary error. 2^28 pixels is a 16k x 16k image.
-constexpr size_t kMaxPixels = size_t(1) << 28;
-
-std::string LowerExtension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return ext;
+// Where a bare module name is looked for, said in the error so that a person knows where to
+// put the file: the RUNPATH of our executables is $ORIGIN/../lib.
+std::string ModuleSearchHint() {
+    std::error_code ec;
+    const fs::path executable = fs::read_symlink("/proc/self/exe", ec);
+    const std::string lib = ec ? std::string("the lib folder beside the executable's bin folder")
+                               : (executable.parent_path().parent_path() / "lib").string();
+    return "the module belongs in " + lib + " and needs OpenImageIO 2.4 installed; " +
+           kImageModuleVariable + " overrides its path";
 }
 
-// OpenEXR and Radiance HDR exist to hold linear floats; TIFF gets 16 bits so that a written
-// TIFF keeps more than a PNG would; every other format gets 8 bits, which all of them accept.
-Storage WriteStorageFor(const std::string& formatName, const std::string& ext) {
-    if (formatName == "openexr" || formatName == "hdr" || ext == ".pfm") return Storage::kFloat;
-    if (formatName == "tiff") return Storage::kUint16;
-    return Storage::kUint8;
+// What the module's callbacks fill in. The callbacks are called from the module through the
+// C interface, so nothing may be thrown out of them.
+struct Collector {
+    Image* image = nullptr;
+    std::map<std::string, std::string>* metadata = nullptr;
+    std::string error;
+};
+
+float* AllocatePixels(void* context, int width, int height) {
+    Image& image = *static_cast<Collector*>(context)->image;
+    try {
+        if (width <= 0 || height <= 0) return nullptr;
+        image.width = width;
+        image.height = height;
+        image.pixels.assign(size_t(width) * size_t(height), Color(0.0f));
+        return glm::value_ptr(image.pixels.front());
+    } catch (const std::exception&) {
+        return nullptr;  // the module reports it as out of memory
+    }
 }
 
-// Clamps to [0, 1] (NaN becomes 0) and applies the transfer curve.
-float EncodeUnit(float linear, Transfer transfer) {
-    const float v = std::isnan(linear) ? 0.0f : std::clamp(linear, 0.0f, 1.0f);
-    return transfer == Transfer::kSrgb ? LinearToSrgb(v) : v;
+void AddAttribute(void* context, const char* key, const char* value) {
+    Collector& collector = *static_cast<Collector*>(context);
+    try {
+        if (collector.metadata != nullptr) (*collector.metadata)[key] = value;
+    } catch (const std::exception& e) {
+        if (collector.error.empty()) collector.error = e.what();
+    }
 }
 
-// A name for the file while it is being written: in the same folder (so that the rename is
-// atomic and never crosses file systems), hidden, unique per process and call, and ending in
-// the same extension in case a format plugin looks at it.
-std::string TemporaryPathFor(const std::string& path) {
-    static std::atomic<unsigned long> counter{0};
-    const fs::path target(path);
-    const std::string name = "." + target.filename().string() + ".tmp-" +
-                             std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-                             target.extension().string();
-    return (target.parent_path() / name).string();
+void SetError(void* context, const char* message) {
+    Collector& collector = *static_cast<Collector*>(context);
+    try {
+        collector.error = message;
+    } catch (const std::exception&) {
+        collector.error.clear();  // the caller falls back to a message of its own
+    }
 }
 
-void RemoveQuietly(const std::string& path) {
-    std::error_code ignored;
-    fs::remove(path, ignored);
+RayfarmImageSink SinkFor(Collector& collector) {
+    return RayfarmImageSink{&collector, AllocatePixels, AddAttribute, SetError};
 }
 
-Status WriteUnchecked(const std::string& path, const Image& image, const WriteOptions& options) {
+// The module's table, or why there is none, as an error of an operation on `name`.
+Expected<const RayfarmImageApi*> ModuleFor(const std::string& prefix) {
+    const Expected<const RayfarmImageApi*>& module = ImageModule();
+    if (!module) return Status::Error(prefix + module.status().message());
+    return *module;
+}
+
+// The outcome of a module call: its message when it failed, else `collector`'s own error
+// (a callback that could not store what it was given).
+Status Outcome(int ok, const Collector& collector, const std::string& prefix) {
+    if (ok != 0 && collector.error.empty()) return Status::Ok();
+    if (!collector.error.empty()) {
+        // The module's messages carry the prefix already; a callback's do not.
+        if (ok == 0) return Status::Error(collector.error);
+        return Status::Error(prefix + collector.error);
+    }
+    return Status::Error(prefix + "the image module failed without saying why");
+}
+
+Status WriteChecked(const std::string& path, const Image& image, const WriteOptions& options) {
     const std::string prefix = "cannot write image " + path + ": ";
     if (image.width <= 0 || image.height <= 0 ||
         image.pixels.size() != size_t(image.width) * size_t(image.height)) {
@@ -83,239 +110,99 @@ Status WriteUnchecked(const std::string& path, const Image& image, const WriteOp
     if (!folder.empty() && !fs::is_directory(folder, ec)) {
         return Status::Error(prefix + "the folder " + folder.string() + " does not exist");
     }
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
-    if (!out) return Status::Error(prefix + OIIO::geterror());
+    Expected<const RayfarmImageApi*> module = ModuleFor(prefix);
+    if (!module) return module.status();
 
-    const Storage storage = WriteStorageFor(out->format_name(), LowerExtension(path));
-    const size_t values = image.pixels.size() * 3;
-    OIIO::TypeDesc type;
-    std::vector<uint8_t> bytes8;
-    std::vector<uint16_t> words16;
-    std::vector<float> floats;
-    const void* data = nullptr;
-    switch (storage) {
-        case Storage::kUint8:
-            type = OIIO::TypeDesc::UINT8;
-            bytes8.resize(values);
-            for (size_t i = 0; i < image.pixels.size(); ++i) {
-                for (int c = 0; c < 3; ++c) {
-                    // Adding 0.5 then truncating rounds to nearest; the value is >= 0.
-                    const float e = EncodeUnit(image.pixels[i][c], options.transfer);
-                    bytes8[i * 3 + c] = static_cast<uint8_t>(e * 255.0f + 0.5f);
-                }
-            }
-            data = bytes8.data();
-            break;
-        case Storage::kUint16:
-            type = OIIO::TypeDesc::UINT16;
-            words16.resize(values);
-            for (size_t i = 0; i < image.pixels.size(); ++i) {
-                for (int c = 0; c < 3; ++c) {
-                    const float e = EncodeUnit(image.pixels[i][c], options.transfer);
-                    words16[i * 3 + c] = static_cast<uint16_t>(e * 65535.0f + 0.5f);
-                }
-            }
-            data = words16.data();
-            break;
-        case Storage::kFloat:
-            type = OIIO::TypeDesc::FLOAT;  // not HALF: round trips must be exact
-            floats.resize(values);
-            for (size_t i = 0; i < image.pixels.size(); ++i) {
-                for (int c = 0; c < 3; ++c) floats[i * 3 + c] = image.pixels[i][c];
-            }
-            // OpenEXR stores NaN and infinity as they are; RGBE (and PFM readers) cannot
-            // represent them or negatives, so those formats get the nearest storable value.
-            if (out->format_name() != std::string("openexr")) {
-                for (float& f : floats) {
-                    if (std::isnan(f) || f < 0) f = 0;
-                    f = std::min(f, std::numeric_limits<float>::max());
-                }
-            }
-            data = floats.data();
-            break;
+    std::vector<const char*> keys;
+    std::vector<const char*> values;
+    for (const auto& [key, value] : options.metadata) {
+        keys.push_back(key.c_str());
+        values.push_back(value.c_str());
     }
-
-    OIIO::ImageSpec spec(image.width, image.height, 3, type);
-    for (const auto& [key, value] : options.metadata) spec.attribute(key, value);
-    const bool linear = storage == Storage::kFloat || options.transfer == Transfer::kLinear;
-    spec.attribute("oiio:ColorSpace", linear ? "linear" : "sRGB");
-
-    const std::string temporary = TemporaryPathFor(path);
-    if (!out->open(temporary, spec)) {
-        const std::string error = out->geterror();
-        RemoveQuietly(temporary);
-        return Status::Error(prefix + error);
-    }
-    const bool wrote = out->write_image(type, data);
-    // close() flushes, so it can fail too (a full disk shows up here).
-    const bool closed = out->close();
-    if (!wrote || !closed) {
-        const std::string error = out->geterror();
-        out.reset();
-        RemoveQuietly(temporary);
-        return Status::Error(prefix + (error.empty() ? "the writer failed" : error));
-    }
-    out.reset();
-    fs::rename(temporary, path, ec);
-    if (ec) {
-        RemoveQuietly(temporary);
-        return Status::Error(prefix +
-                             "cannot rename the temporary file into place: " + ec.message());
-    }
-    return Status::Ok();
+    const int transfer =
+        options.transfer == Transfer::kLinear ? kRayfarmTransferLinear : kRayfarmTransferSrgb;
+    Collector collector;
+    const RayfarmImageSink sink = SinkFor(collector);
+    const int ok = (*module)->write(path.c_str(), image.width, image.height,
+                                    glm::value_ptr(image.pixels.front()), transfer, keys.data(),
+                                    values.data(), keys.size(), &sink);
+    return Outcome(ok, collector, prefix);
 }
 
-// How integer code values of a file we read map to linear values.
-enum class Curve { kLinear, kSrgb, kGamma };
-
-bool NamesLinear(const std::string& colorSpace) {
-    std::string lower = colorSpace;
-    std::transform(lower.begin(), lower.end(), lower.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return lower == "linear" || lower == "scene_linear" || lower == "lin_srgb" ||
-           lower == "lin_rec709" || lower == "srgb_linear" || lower == "linear rec.709 (srgb)";
-}
-
-// A table from code value to linear value for integer samples of `levels` code values.
-std::vector<float> DecodeTable(size_t levels, Curve curve, float gamma) {
-    std::vector<float> table(levels);
-    const double maxCode = double(levels - 1);
-    for (size_t code = 0; code < levels; ++code) {
-        const float unit = static_cast<float>(double(code) / maxCode);
-        switch (curve) {
-            case Curve::kLinear:
-                table[code] = unit;
-                break;
-            case Curve::kSrgb:
-                table[code] = SrgbToLinear(unit);
-                break;
-            case Curve::kGamma:
-                table[code] = static_cast<float>(std::pow(double(unit), double(gamma)));
-                break;
-        }
-    }
-    return table;
-}
-
-// Takes the colour channels of an n-channel pixel: grey is replicated, grey+alpha keeps the
-// grey, RGB(A...) keeps the first three.
-template <typename Sample, typename ToLinear>
-void Gather(const std::vector<Sample>& samples, int channels, ToLinear toLinear, Image& image) {
-    for (size_t i = 0; i < image.pixels.size(); ++i) {
-        const Sample* p = samples.data() + i * size_t(channels);
-        if (channels < 3) {
-            const float grey = toLinear(p[0]);
-            image.pixels[i] = Color(grey);
-        } else {
-            image.pixels[i] = Color(toLinear(p[0]), toLinear(p[1]), toLinear(p[2]));
-        }
-    }
-}
-
-Expected<Image> ReadUnchecked(const std::string& name, OIIO::Filesystem::IOProxy* proxy) {
+// Reads the file `name`, or the bytes of `bytes` when it is not null.
+Expected<Image> ReadChecked(const std::string& name, const std::string* bytes) {
     const std::string prefix = "cannot read image " + name + ": ";
-    OIIO::ImageSpec config;
-    // Colour as stored: PNG readers otherwise premultiply by alpha, which would darken the
-    // colour we keep once alpha is dropped.
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    // OpenImageIO 2.4 ignores the ioproxy argument of open() for the plugins we use and
-    // looks for a file called `name`; the proxy handed over in the configuration is honoured.
-    if (proxy != nullptr) config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
-    if (!in) {
-        std::string error = OIIO::geterror();
-        return Status::Error(prefix + (error.empty() ? "not a readable image" : error));
-    }
-    const OIIO::ImageSpec& spec = in->spec();
-    const int channels = spec.nchannels;
-    if (spec.width <= 0 || spec.height <= 0 || channels <= 0) {
-        return Status::Error(prefix + "the file declares no pixels");
-    }
-    const size_t pixels = size_t(spec.width) * size_t(spec.height);
-    if (pixels > kMaxPixels || spec.depth > 1) {
-        return Status::Error(prefix + "the image is too large (" + std::to_string(spec.width) +
-                             "x" + std::to_string(spec.height) + ")");
-    }
-
-    Storage storage = Storage::kUint16;
-    const auto base = OIIO::TypeDesc::BASETYPE(spec.format.basetype);
-    if (base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::INT8) {
-        storage = Storage::kUint8;
-    } else if (base == OIIO::TypeDesc::HALF || base == OIIO::TypeDesc::FLOAT ||
-               base == OIIO::TypeDesc::DOUBLE) {
-        storage = Storage::kFloat;
-    }
-
-    // Integer samples: a file tagged linear is taken as linear, a gamma-tagged one (PNG gAMA)
-    // by its exponent, one tagged sRGB by the sRGB curve. Untagged data is sRGB when it is
-    // 8-bit or PNG/JPEG (what such files hold by convention; the PNG and JPEG writers of
-    // OpenImageIO tag sRGB themselves), linear otherwise: a TIFF has no tag that says
-    // "linear", so our linear 16-bit TIFFs come back untagged while sRGB ones carry
-    // Exif:ColorSpace = 1, which the reader reports as sRGB.
-    const std::string colorSpace = spec.get_string_attribute("oiio:ColorSpace");
-    const float gamma = spec.get_float_attribute("oiio:Gamma", 0.0f);
-    const std::string format = in->format_name();
-    Curve curve = Curve::kSrgb;
-    if (NamesLinear(colorSpace)) {
-        curve = Curve::kLinear;
-    } else if (colorSpace.rfind("Gamma", 0) == 0 && gamma > 0 && std::isfinite(gamma)) {
-        curve = gamma == 1.0f ? Curve::kLinear : Curve::kGamma;
-    } else if (colorSpace.empty() && storage == Storage::kUint16 && format != "png" &&
-               format != "jpeg") {
-        curve = Curve::kLinear;
-    }
-
+    Expected<const RayfarmImageApi*> module = ModuleFor(prefix);
+    if (!module) return module.status();
     Image image;
-    image.width = spec.width;
-    image.height = spec.height;
-    image.pixels.resize(pixels);
-    const size_t values = pixels * size_t(channels);
-    bool ok = false;
-    if (storage == Storage::kUint8) {
-        std::vector<uint8_t> samples(values);
-        ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, samples.data());
-        const std::vector<float> table = DecodeTable(256, curve, gamma);
-        const auto toLinear = [&table](uint8_t s) { return table[s]; };
-        Gather(samples, channels, toLinear, image);
-    } else if (storage == Storage::kUint16) {
-        std::vector<uint16_t> samples(values);
-        ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT16, samples.data());
-        const std::vector<float> table = DecodeTable(65536, curve, gamma);
-        const auto toLinear = [&table](uint16_t s) { return table[s]; };
-        Gather(samples, channels, toLinear, image);
-    } else {
-        std::vector<float> samples(values);
-        ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, samples.data());
-        const auto asIs = [](float s) { return s; };
-        Gather(samples, channels, asIs, image);
-    }
-    if (!ok) {
-        const std::string error = in->geterror();
-        return Status::Error(prefix + (error.empty() ? "the pixels cannot be decoded" : error));
-    }
-    in->close();
+    Collector collector;
+    collector.image = &image;
+    const RayfarmImageSink sink = SinkFor(collector);
+    const int ok = bytes == nullptr
+                       ? (*module)->read(name.c_str(), nullptr, 0, &sink)
+                       : (*module)->read(name.c_str(), bytes->data(), bytes->size(), &sink);
+    Status status = Outcome(ok, collector, prefix);
+    if (!status.ok()) return status;
     return image;
-}
-
-Expected<std::map<std::string, std::string>> ReadMetadataUnchecked(const std::string& path) {
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
-    if (!in) return Status::Error("cannot read image " + path + ": " + OIIO::geterror());
-    std::map<std::string, std::string> metadata;
-    for (const OIIO::ParamValue& p : in->spec().extra_attribs) {
-        if (p.type() == OIIO::TypeDesc::STRING) metadata[p.name().string()] = p.get_string();
-    }
-    in->close();
-    return metadata;
 }
 
 }  // namespace
 
-// The OpenImageIO plugins and the standard library can throw (bad_alloc, filesystem
-// errors); the API promises a Status instead, so each entry point converts.
+Expected<const RayfarmImageApi*> LoadImageModule(const std::string& path) {
+    const bool bare = path.find('/') == std::string::npos;
+    const std::string what = "cannot load the image module " + path + ": ";
+    // dlerror() names the file already, most of the time; said once is enough.
+    const auto failure = [&path, &what](const char* reason, const char* otherwise) {
+        const std::string why = reason != nullptr ? reason : otherwise;
+        return why.rfind(path + ": ", 0) == 0 ? Status::Error("cannot load the image module " + why)
+                                              : Status::Error(what + why);
+    };
+    // RTLD_NOW: a module that lacks a symbol fails here, not in the middle of a render.
+    // RTLD_LOCAL: OpenImageIO's hundreds of libraries stay out of the global symbol scope.
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (handle == nullptr) {
+        Status status = failure(::dlerror(), "dlopen failed");
+        if (!bare) return status;
+        return Status::Error(status.message() + " (" + ModuleSearchHint() + ")");
+    }
+    // Never dlclose'd: OpenImageIO starts threads and registers exit handlers that must not
+    // outlive its code.
+    ::dlerror();  // clear, so that a null symbol is told apart from a failed lookup
+    void* entry = ::dlsym(handle, RAYFARM_IMAGE_MODULE_ENTRY);
+    if (entry == nullptr) {
+        return failure(::dlerror(), "it has no " RAYFARM_IMAGE_MODULE_ENTRY);
+    }
+    // POSIX guarantees that a dlsym result converts to a function pointer (dlsym(3)).
+    const auto function = reinterpret_cast<RayfarmImageModuleFunction>(entry);
+    const RayfarmImageApi* api = function(RAYFARM_IMAGE_MODULE_ABI);
+    if (api == nullptr || api->abi != RAYFARM_IMAGE_MODULE_ABI ||
+        api->size < sizeof(RayfarmImageApi) || api->write == nullptr || api->read == nullptr ||
+        api->read_metadata == nullptr) {
+        return Status::Error(what + "it does not provide interface version " +
+                             std::to_string(RAYFARM_IMAGE_MODULE_ABI) +
+                             " (a module of another rayfarm build?)");
+    }
+    return api;
+}
+
+const Expected<const RayfarmImageApi*>& ImageModule() {
+    // A function-local static is initialised once even when threads race to it (C++11
+    // [stmt.dcl]/4), which is what makes the first image call of each thread safe.
+    static const Expected<const RayfarmImageApi*> kModule = [] {
+        const char* overridePath = std::getenv(kImageModuleVariable);
+        return LoadImageModule(overridePath != nullptr && overridePath[0] != '\0'
+                                   ? std::string(overridePath)
+                                   : std::string(kImageModuleFile));
+    }();
+    return kModule;
+}
+
+// The standard library can throw here too (bad_alloc); the API promises a Status instead, so
+// each entry point converts. The module converts its own exceptions.
 
 Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
     try {
-        return WriteUnchecked(path, image, options);
+        return WriteChecked(path, image, options);
     } catch (const std::exception& e) {
         return Status::Error("cannot write image " + path + ": " + e.what());
     }
@@ -323,7 +210,7 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
 
 Expected<Image> ReadImage(const std::string& path) {
     try {
-        return ReadUnchecked(path, nullptr);
+        return ReadChecked(path, nullptr);
     } catch (const std::exception& e) {
         return Status::Error("cannot read image " + path + ": " + e.what());
     }
@@ -332,8 +219,7 @@ Expected<Image> ReadImage(const std::string& path) {
 Expected<Image> DecodeImage(const std::string& bytes, const std::string& name) {
     try {
         if (bytes.empty()) return Status::Error("cannot read image " + name + ": it is empty");
-        OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
-        return ReadUnchecked(name, &memory);
+        return ReadChecked(name, &bytes);
     } catch (const std::exception& e) {
         return Status::Error("cannot read image " + name + ": " + e.what());
     }
@@ -341,7 +227,16 @@ Expected<Image> DecodeImage(const std::string& bytes, const std::string& name) {
 
 Expected<std::map<std::string, std::string>> ReadMetadata(const std::string& path) {
     try {
-        return ReadMetadataUnchecked(path);
+        const std::string prefix = "cannot read image " + path + ": ";
+        Expected<const RayfarmImageApi*> module = ModuleFor(prefix);
+        if (!module) return module.status();
+        std::map<std::string, std::string> metadata;
+        Collector collector;
+        collector.metadata = &metadata;
+        const RayfarmImageSink sink = SinkFor(collector);
+        Status status = Outcome((*module)->read_metadata(path.c_str(), &sink), collector, prefix);
+        if (!status.ok()) return status;
+        return metadata;
     } catch (const std::exception& e) {
         return Status::Error("cannot read image " + path + ": " + e.what());
     }
