@@ -15,12 +15,15 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
     && cmake --build /build --target rayfarm-worker rayfarm -j "$(nproc)"
 
 FROM debian:12-slim
-# Runtime libraries only; apt pulls in their own dependencies.
+# Runtime libraries only; apt pulls in their own dependencies. libopenimageio2.4 serves the
+# image module (textures, output files), which the binaries load only when they need it.
 RUN apt-get update -q && apt-get install -y -q --no-install-recommends \
         libzmq5 libprotobuf32 libopenimageio2.4 libspdlog1.10 libfmt9 libtinyobjloader2rc10 \
     && rm -rf /var/lib/apt/lists/* \
     && useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin rayfarm
 COPY --from=build /build/bin/rayfarm-worker /build/bin/rayfarm /usr/local/bin/
+# The OpenImageIO module, loaded on the first image read or write from ../lib of the binaries.
+COPY --from=build /build/lib/librayfarm_image_oiio.so /usr/local/lib/
 USER 10001
 # SIGTERM (docker stop) makes the worker give its tiles back and exit 0.
 STOPSIGNAL SIGTERM
