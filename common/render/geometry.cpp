@@ -332,7 +332,7 @@ struct Geometry::Impl::Nearest {
 };
 
 void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
-    const TriangleRay triangleRay(ray);
+    const TriangleRay4 triangleRay(ray);
     const PrimitiveRecord* recordData = records.data();
     const TriangleBlock* blockData = blocks.data();
     float tMax = ray.tMax;
@@ -340,22 +340,12 @@ void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
     TriangleHit nearestTriangle;
     bvh.Traverse(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
         if (first & kBlockFlag) {
-            // The lanes the 4-wide filter keeps get the scalar test in lane order, against the
-            // tMax as lowered so far: the hits of the plain scalar loop, bit for bit.
             const TriangleBlock* block = blockData + (first & ~kBlockFlag);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
-                uint32_t mask = TriangleCandidates(triangleRay, *block, lanes, t);
-                while (mask != 0) {
-                    const int lane = __builtin_ctz(mask);
-                    mask &= mask - 1;
-                    if (IntersectTriangle(triangleRay, block->Vertex(0, lane),
-                                          block->Vertex(1, lane), block->Vertex(2, lane), t,
-                                          nearestTriangle)) {
-                        t = nearestTriangle.t;
-                        nearest = Tag(Kind::kTriangle, block->triangle[lane]);
-                    }
-                }
+                const int lane = IntersectTriangleBlock(triangleRay, *block, lanes, t,
+                                                        nearestTriangle);
+                if (lane >= 0) nearest = Tag(Kind::kTriangle, block->triangle[lane]);
             }
             return false;
         }
@@ -370,7 +360,7 @@ void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
                     }
                     break;
                 case Kind::kTriangle:
-                    if (IntersectTriangle(triangleRay, r.At(0), r.At(3), r.At(6), t,
+                    if (IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t,
                                           nearestTriangle)) {
                         t = nearestTriangle.t;
                         nearest = r.tagged;
@@ -489,7 +479,7 @@ bool Geometry::Occluded(const Ray& ray) const {
         float tHit;
         if (IntersectPlane(plane, ray.origin, ray.direction, ray.tMax, tHit)) return true;
     }
-    const TriangleRay triangleRay(ray);
+    const TriangleRay4 triangleRay(ray);
     const PrimitiveRecord* records = g.records.data();
     const TriangleBlock* blocks = g.blocks.data();
     float tMax = ray.tMax;
@@ -498,17 +488,7 @@ bool Geometry::Occluded(const Ray& ray) const {
             const TriangleBlock* block = blocks + (first & ~kBlockFlag);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
-                uint32_t mask = TriangleCandidates(triangleRay, *block, lanes, t);
-                while (mask != 0) {
-                    const int lane = __builtin_ctz(mask);
-                    mask &= mask - 1;
-                    TriangleHit th;
-                    if (IntersectTriangle(triangleRay, block->Vertex(0, lane),
-                                          block->Vertex(1, lane), block->Vertex(2, lane), t,
-                                          th)) {
-                        return true;
-                    }
-                }
+                if (OccludesTriangleBlock(triangleRay, *block, lanes, t)) return true;
             }
             return false;
         }
@@ -523,7 +503,7 @@ bool Geometry::Occluded(const Ray& ray) const {
                     }
                     break;
                 case Kind::kTriangle:
-                    if (IntersectTriangle(triangleRay, r.At(0), r.At(3), r.At(6), t, th)) {
+                    if (IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t, th)) {
                         return true;
                     }
                     break;

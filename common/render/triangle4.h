@@ -1,16 +1,16 @@
 #pragma once
 
 // Up to four triangles of one BVH leaf stored side by side (structure of arrays, as Embree's
-// Triangle4), and a 4-wide filter in front of the scalar watertight test of triangle.h.
+// Triangle4), tested four at a time with the watertight test of triangle.h.
 //
-// Exactness: the filter computes, lane by lane, the same IEEE operations in the same order as
-// IntersectTriangle (sub, mul, add are exact-rounded in SSE as in scalar code; -ffp-contract=off
-// keeps FMA out), so every U, V, W, det and t-scaled value is the scalar one. It drops only the
-// lanes the scalar test would reject against the leaf's entry tMax; the scalar test, replayed
-// in lane order against the current tMax for the lanes left, then picks exactly the hits the
-// plain scalar loop would have (a smaller tMax can only reject more: t * det is monotone in t).
-// Lanes with an edge function exactly zero go to the scalar test unfiltered, since it recomputes
-// them in double.
+// Exactness: the 4-wide code computes, lane by lane, the same IEEE operations in the same order
+// as IntersectTriangle (sub, mul, add and div are correctly rounded in SSE as in scalar code;
+// -ffp-contract=off keeps FMA out), so every U, V, W, det and t-scaled value is the scalar one.
+// The tests that do not depend on tMax (edge signs, det = 0) are final; the tMax-dependent ones
+// are finished per lane in lane order against the tMax lowered so far, from the stored lane
+// values, which is exactly what the plain scalar loop over the four triangles computes. Lanes
+// with an edge function exactly zero get the whole scalar test, since it recomputes them in
+// double.
 
 #include <cstdint>
 
@@ -32,32 +32,56 @@ struct alignas(16) TriangleBlock {
 };
 static_assert(sizeof(TriangleBlock) == 160);
 
-// Bit i set: lane i (< lanes) may hit with t in (0, tMax) and must get the scalar test.
-inline uint32_t TriangleCandidates(const TriangleRay& ray, const TriangleBlock& block,
-                                   int lanes, float tMax) {
+// A ray's part of the test, made once per ray: TriangleRay and its values in four lanes.
+struct TriangleRay4 {
+    TriangleRay ray;
+#if defined(__SSE2__)
+    __m128 ox, oy, oz;  // origin[kx], origin[ky], origin[kz]
+    __m128 sx, sy, sz;
+#endif
+
+    explicit TriangleRay4(const Ray& r) : ray(r) {
+#if defined(__SSE2__)
+        const float origin[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
+        ox = _mm_set1_ps(origin[ray.kx]);
+        oy = _mm_set1_ps(origin[ray.ky]);
+        oz = _mm_set1_ps(origin[ray.kz]);
+        sx = _mm_set1_ps(ray.sx);
+        sy = _mm_set1_ps(ray.sy);
+        sz = _mm_set1_ps(ray.sz);
+#endif
+    }
+};
+
+// The intermediate values of the scalar test for the four lanes of a block.
+struct alignas(16) TriangleLanes {
+    float u[4], v[4], w[4], det[4], tScaled[4];
+    uint32_t candidates = 0;  // lanes that may hit with t in (0, tMax) for the tMax given
+    uint32_t zeroEdges = 0;   // candidates with an edge function exactly zero
+};
+
+// Fills `out` for the first `lanes` lanes of `block`; returns out.candidates. A lane left out
+// is one the scalar test rejects for this tMax (and so for any smaller one).
+[[gnu::always_inline]] inline uint32_t EvaluateTriangleBlock(const TriangleRay4& r,
+                                                             const TriangleBlock& block,
+                                                             int lanes, float tMax,
+                                                             TriangleLanes& out) {
     const uint32_t laneMask = (1u << lanes) - 1u;
 #if defined(__SSE2__)
-    const float origin[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
-    const int kx = ray.kx, ky = ray.ky, kz = ray.kz;
-    const __m128 sx = _mm_set1_ps(ray.sx), sy = _mm_set1_ps(ray.sy), sz = _mm_set1_ps(ray.sz);
-    const __m128 ox = _mm_set1_ps(origin[kx]), oy = _mm_set1_ps(origin[ky]),
-                 oz = _mm_set1_ps(origin[kz]);
+    const int kx = r.ray.kx, ky = r.ray.ky, kz = r.ray.kz;
     // a[k] = p0[k] - origin[k], then the shear, exactly as in IntersectTriangle.
-    const __m128 aX = _mm_sub_ps(_mm_load_ps(block.p[0][kx]), ox);
-    const __m128 aY = _mm_sub_ps(_mm_load_ps(block.p[0][ky]), oy);
-    const __m128 aZ = _mm_sub_ps(_mm_load_ps(block.p[0][kz]), oz);
-    const __m128 bX = _mm_sub_ps(_mm_load_ps(block.p[1][kx]), ox);
-    const __m128 bY = _mm_sub_ps(_mm_load_ps(block.p[1][ky]), oy);
-    const __m128 bZ = _mm_sub_ps(_mm_load_ps(block.p[1][kz]), oz);
-    const __m128 cX = _mm_sub_ps(_mm_load_ps(block.p[2][kx]), ox);
-    const __m128 cY = _mm_sub_ps(_mm_load_ps(block.p[2][ky]), oy);
-    const __m128 cZ = _mm_sub_ps(_mm_load_ps(block.p[2][kz]), oz);
-    const __m128 ax = _mm_sub_ps(aX, _mm_mul_ps(sx, aZ));
-    const __m128 ay = _mm_sub_ps(aY, _mm_mul_ps(sy, aZ));
-    const __m128 bx = _mm_sub_ps(bX, _mm_mul_ps(sx, bZ));
-    const __m128 by = _mm_sub_ps(bY, _mm_mul_ps(sy, bZ));
-    const __m128 cx = _mm_sub_ps(cX, _mm_mul_ps(sx, cZ));
-    const __m128 cy = _mm_sub_ps(cY, _mm_mul_ps(sy, cZ));
+    const __m128 aZ = _mm_sub_ps(_mm_load_ps(block.p[0][kz]), r.oz);
+    const __m128 bZ = _mm_sub_ps(_mm_load_ps(block.p[1][kz]), r.oz);
+    const __m128 cZ = _mm_sub_ps(_mm_load_ps(block.p[2][kz]), r.oz);
+    const auto sheared = [](const float* p, __m128 o, __m128 shear, __m128 z) {
+        return _mm_sub_ps(_mm_sub_ps(_mm_load_ps(p), o), _mm_mul_ps(shear, z));
+    };
+    const __m128 ax = sheared(block.p[0][kx], r.ox, r.sx, aZ);
+    const __m128 ay = sheared(block.p[0][ky], r.oy, r.sy, aZ);
+    const __m128 bx = sheared(block.p[1][kx], r.ox, r.sx, bZ);
+    const __m128 by = sheared(block.p[1][ky], r.oy, r.sy, bZ);
+    const __m128 cx = sheared(block.p[2][kx], r.ox, r.sx, cZ);
+    const __m128 cy = sheared(block.p[2][ky], r.oy, r.sy, cZ);
     const __m128 u = _mm_sub_ps(_mm_mul_ps(cx, by), _mm_mul_ps(cy, bx));
     const __m128 v = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
     const __m128 w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
@@ -71,8 +95,8 @@ inline uint32_t TriangleCandidates(const TriangleRay& ray, const TriangleBlock& 
                                          _mm_or_ps(_mm_cmpgt_ps(v, zero), _mm_cmpgt_ps(w, zero)));
     const __m128 det = _mm_add_ps(_mm_add_ps(u, v), w);
     const __m128 tScaled = _mm_add_ps(
-        _mm_add_ps(_mm_mul_ps(u, _mm_mul_ps(sz, aZ)), _mm_mul_ps(v, _mm_mul_ps(sz, bZ))),
-        _mm_mul_ps(w, _mm_mul_ps(sz, cZ)));
+        _mm_add_ps(_mm_mul_ps(u, _mm_mul_ps(r.sz, aZ)), _mm_mul_ps(v, _mm_mul_ps(r.sz, bZ))),
+        _mm_mul_ps(w, _mm_mul_ps(r.sz, cZ)));
     const __m128 tMaxDet = _mm_mul_ps(_mm_set1_ps(tMax), det);
     const __m128 negativeDet = _mm_cmplt_ps(det, zero);
     const __m128 rejectNegative =
@@ -83,16 +107,91 @@ inline uint32_t TriangleCandidates(const TriangleRay& ray, const TriangleBlock& 
         _mm_or_ps(_mm_and_ps(anyNegative, anyPositive), _mm_cmpeq_ps(det, zero)),
         _mm_or_ps(_mm_and_ps(negativeDet, rejectNegative),
                   _mm_andnot_ps(negativeDet, rejectPositive)));
-    const uint32_t zeroLanes = uint32_t(_mm_movemask_ps(anyZero));
-    const uint32_t rejected = uint32_t(_mm_movemask_ps(reject));
-    return (zeroLanes | ~rejected) & laneMask;
+    const uint32_t zeroLanes = uint32_t(_mm_movemask_ps(anyZero)) & laneMask;
+    const uint32_t kept = ~uint32_t(_mm_movemask_ps(reject)) & laneMask;
+    out.candidates = zeroLanes | kept;
+    out.zeroEdges = zeroLanes;
+    if (out.candidates != 0) {
+        _mm_store_ps(out.u, u);
+        _mm_store_ps(out.v, v);
+        _mm_store_ps(out.w, w);
+        _mm_store_ps(out.det, det);
+        _mm_store_ps(out.tScaled, tScaled);
+    }
 #else
-    // Without SSE every lane goes to the scalar test, which is exact by definition.
-    (void)ray;
+    // Without SSE every lane goes to the whole scalar test, which is exact by definition.
+    (void)r;
     (void)block;
     (void)tMax;
-    return laneMask;
+    out.candidates = laneMask;
+    out.zeroEdges = laneMask;
 #endif
+    return out.candidates;
+}
+
+// The rest of IntersectTriangle for a candidate lane without a zero edge function: the range
+// tests against the current tMax and the division, from the lane's stored values.
+[[gnu::always_inline]] inline bool FinishTriangleLane(const TriangleLanes& lanes, int lane,
+                                                      float tMax, TriangleHit& hit) {
+    const float det = lanes.det[lane];
+    const float tScaled = lanes.tScaled[lane];
+    if (det < 0.0f ? (tScaled >= 0.0f || tScaled <= tMax * det)
+                   : (tScaled <= 0.0f || tScaled >= tMax * det)) {
+        return false;
+    }
+    const float invDet = 1.0f / det;
+    const float t = tScaled * invDet;
+    if (!(t > 0.0f && t < tMax)) return false;
+    hit.t = t;
+    hit.b0 = lanes.u[lane] * invDet;
+    hit.b1 = lanes.v[lane] * invDet;
+    hit.b2 = lanes.w[lane] * invDet;
+    return true;
+}
+
+// The nearest hit with t in (0, tMax) among the first `lanes` lanes, found as the scalar loop
+// over them in lane order finds it: each hit lowers tMax and overwrites `hit`. Returns the
+// lane hit last, or -1.
+[[gnu::always_inline]] inline int IntersectTriangleBlock(const TriangleRay4& r,
+                                                         const TriangleBlock& block, int lanes,
+                                                         float& tMax, TriangleHit& hit) {
+    TriangleLanes values;
+    uint32_t mask = EvaluateTriangleBlock(r, block, lanes, tMax, values);
+    int found = -1;
+    while (mask != 0) {
+        const int lane = __builtin_ctz(mask);
+        mask &= mask - 1;
+        const bool hitLane =
+            (values.zeroEdges >> lane) & 1u
+                ? IntersectTriangle(r.ray, block.Vertex(0, lane), block.Vertex(1, lane),
+                                    block.Vertex(2, lane), tMax, hit)
+                : FinishTriangleLane(values, lane, tMax, hit);
+        if (hitLane) {
+            tMax = hit.t;
+            found = lane;
+        }
+    }
+    return found;
+}
+
+// Whether any of the first `lanes` lanes is hit with t in (0, tMax).
+[[gnu::always_inline]] inline bool OccludesTriangleBlock(const TriangleRay4& r,
+                                                        const TriangleBlock& block, int lanes,
+                                                        float tMax) {
+    TriangleLanes values;
+    uint32_t mask = EvaluateTriangleBlock(r, block, lanes, tMax, values);
+    while (mask != 0) {
+        const int lane = __builtin_ctz(mask);
+        mask &= mask - 1;
+        TriangleHit hit;
+        const bool hitLane =
+            (values.zeroEdges >> lane) & 1u
+                ? IntersectTriangle(r.ray, block.Vertex(0, lane), block.Vertex(1, lane),
+                                    block.Vertex(2, lane), tMax, hit)
+                : FinishTriangleLane(values, lane, tMax, hit);
+        if (hitLane) return true;
+    }
+    return false;
 }
 
 }  // namespace rayfarm::render
