@@ -20,6 +20,7 @@
 // lower tMax (nearest hit) or stop the traversal (any hit).
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -248,6 +249,19 @@ bool Bvh::Traverse(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
                     current = {node.child[first], node.count[first], tEntry[first]};
                     continue;
                 }
+                const int second = __builtin_ctz(mask);
+                if ((mask & (mask - 1)) == 0) {
+                    // Two: the one popped first below is visited at once and the other
+                    // pushed, as the general case would order them (nearer first, a tie to the
+                    // later slot; any hit: the later slot).
+                    Entry a{node.child[first], node.count[first], tEntry[first]};
+                    Entry b{node.child[second], node.count[second], tEntry[second]};
+                    if (!kAnyHit && a.t < b.t) std::swap(a, b);
+                    if (a.count == 0) detail::Prefetch(&nodes[a.child]);
+                    stack[size++] = a;
+                    current = b;
+                    continue;
+                }
                 // Push every entered child, sorted so that the nearest is on top (at most
                 // four: an insertion sort). Ties keep slot order. Interior children are
                 // prefetched: most will be visited, and their loads are what traversal waits on.
@@ -265,6 +279,8 @@ bool Bvh::Traverse(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
                     i = __builtin_ctz(mask);
                     mask &= mask - 1;
                 }
+                current = stack[--size];  // the nearest, entered before tMax
+                continue;
             }
         }
         // Pop the nearest entry that still starts before tMax; the others cannot hold a hit
