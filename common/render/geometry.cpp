@@ -9,6 +9,7 @@
 #include "common/render/cone.h"
 #include "common/render/plane.h"
 #include "common/render/sphere.h"
+#include "common/render/sphere4.h"
 #include "common/render/triangle.h"
 #include "common/render/triangle4.h"
 #include "common/util/check.h"
@@ -22,9 +23,11 @@ enum class Kind : uint32_t { kSphere = 0, kTriangle = 1, kCone = 2 };
 constexpr uint32_t kKindShift = 30;
 constexpr uint32_t kIndexMask = (1u << kKindShift) - 1;
 constexpr uint32_t kNoRecord = 0xffffffffu;
-// A leaf reference with this bit set is the first of its TriangleBlocks; without it, the
-// first of its PrimitiveRecords.
-constexpr uint32_t kBlockFlag = 1u << 31;
+// A leaf reference is the index of its first TriangleBlock, SphereBlock or PrimitiveRecord,
+// told apart by these bits.
+constexpr uint32_t kTriangleBlockFlag = 1u << 31;
+constexpr uint32_t kSphereBlockFlag = 1u << 30;
+constexpr uint32_t kReferenceMask = kSphereBlockFlag - 1;
 
 uint32_t Tag(Kind kind, uint32_t index) { return uint32_t(kind) << kKindShift | index; }
 
@@ -104,9 +107,10 @@ struct Geometry::Impl {
     std::vector<uint32_t> planeMaterials;
 
     Bvh bvh;
-    // Leaves of triangles only are TriangleBlocks, tested four at a time; any other leaf (a
-    // sphere or cone in it) keeps its primitives as records, in leaf order.
+    // Leaves of triangles only are TriangleBlocks and leaves of spheres only SphereBlocks,
+    // tested four at a time; any other leaf keeps its primitives as records, in leaf order.
     std::vector<TriangleBlock> blocks;
+    std::vector<SphereBlock> sphereBlocks;
     std::vector<PrimitiveRecord> records;
     size_t boundedInBvh = 0;
     bool built = false;
@@ -258,35 +262,53 @@ void Geometry::Build() {
     }
     // Lay each leaf out for its intersector and point the tree at it.
     g.bvh.RemapLeaves([&](uint32_t first, uint32_t count) -> uint32_t {
-        bool trianglesOnly = true;
-        for (uint32_t i = first; i < first + count; ++i) {
-            trianglesOnly = trianglesOnly && inLeafOrder[i].GetKind() == Kind::kTriangle;
-        }
-        if (!trianglesOnly) {
-            const uint32_t reference = uint32_t(g.records.size());
-            g.records.insert(g.records.end(), inLeafOrder.begin() + first,
-                             inLeafOrder.begin() + first + count);
+        const auto all = [&](Kind kind) {
+            for (uint32_t i = first; i < first + count; ++i) {
+                if (inLeafOrder[i].GetKind() != kind) return false;
+            }
+            return true;
+        };
+        if (all(Kind::kTriangle)) {
+            const uint32_t reference = uint32_t(g.blocks.size()) | kTriangleBlockFlag;
+            for (uint32_t j = 0; j < count; j += 4) {
+                TriangleBlock block{};
+                for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
+                    const PrimitiveRecord& r = inLeafOrder[first + j + lane];
+                    for (int vertex = 0; vertex < 3; ++vertex) {
+                        for (int axis = 0; axis < 3; ++axis) {
+                            block.p[vertex][axis][lane] = r.data[3 * vertex + axis];
+                        }
+                    }
+                    block.triangle[lane] = r.Index();
+                }
+                g.blocks.push_back(block);
+            }
             return reference;
         }
-        const uint32_t reference = uint32_t(g.blocks.size()) | kBlockFlag;
-        for (uint32_t j = 0; j < count; j += 4) {
-            TriangleBlock block{};
-            for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
-                const PrimitiveRecord& r = inLeafOrder[first + j + lane];
-                for (int vertex = 0; vertex < 3; ++vertex) {
-                    for (int axis = 0; axis < 3; ++axis) {
-                        block.p[vertex][axis][lane] = r.data[3 * vertex + axis];
-                    }
+        if (all(Kind::kSphere)) {
+            const uint32_t reference = uint32_t(g.sphereBlocks.size()) | kSphereBlockFlag;
+            for (uint32_t j = 0; j < count; j += 4) {
+                SphereBlock block{};
+                for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
+                    const PrimitiveRecord& r = inLeafOrder[first + j + lane];
+                    for (int axis = 0; axis < 3; ++axis) block.center[axis][lane] = r.data[axis];
+                    block.radius[lane] = r.data[3];
+                    block.sphere[lane] = r.Index();
                 }
-                block.triangle[lane] = r.Index();
+                g.sphereBlocks.push_back(block);
             }
-            g.blocks.push_back(block);
+            return reference;
         }
+        const uint32_t reference = uint32_t(g.records.size());
+        g.records.insert(g.records.end(), inLeafOrder.begin() + first,
+                         inLeafOrder.begin() + first + count);
         return reference;
     });
-    RAYFARM_CHECK(g.blocks.size() < kBlockFlag && g.records.size() < kBlockFlag);
+    RAYFARM_CHECK(g.blocks.size() <= kReferenceMask && g.sphereBlocks.size() <= kReferenceMask &&
+                  g.records.size() <= kReferenceMask);
     g.records.shrink_to_fit();
     g.blocks.shrink_to_fit();
+    g.sphereBlocks.shrink_to_fit();
     g.boundedInBvh = order.size();
     g.built = true;
     g.buildSeconds = stopwatch.Seconds();
@@ -333,19 +355,30 @@ struct Geometry::Impl::Nearest {
 
 void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
     const TriangleRay4 triangleRay(ray);
+    const SphereRay4 sphereRay(ray);
     const PrimitiveRecord* recordData = records.data();
     const TriangleBlock* blockData = blocks.data();
+    const SphereBlock* sphereData = sphereBlocks.data();
     float tMax = ray.tMax;
     uint32_t nearest = kNoRecord;
     TriangleHit nearestTriangle;
     bvh.Traverse(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
-        if (first & kBlockFlag) {
-            const TriangleBlock* block = blockData + (first & ~kBlockFlag);
+        if (first & kTriangleBlockFlag) {
+            const TriangleBlock* block = blockData + (first & kReferenceMask);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
                 const int lane = IntersectTriangleBlock(triangleRay, *block, lanes, t,
                                                         nearestTriangle);
                 if (lane >= 0) nearest = Tag(Kind::kTriangle, block->triangle[lane]);
+            }
+            return false;
+        }
+        if (first & kSphereBlockFlag) {
+            const SphereBlock* block = sphereData + (first & kReferenceMask);
+            for (uint32_t j = 0; j < count; j += 4, ++block) {
+                const int lanes = int(std::min(count - j, 4u));
+                const int lane = IntersectSphereBlock(sphereRay, *block, lanes, t);
+                if (lane >= 0) nearest = Tag(Kind::kSphere, block->sphere[lane]);
             }
             return false;
         }
@@ -480,15 +513,26 @@ bool Geometry::Occluded(const Ray& ray) const {
         if (IntersectPlane(plane, ray.origin, ray.direction, ray.tMax, tHit)) return true;
     }
     const TriangleRay4 triangleRay(ray);
+    const SphereRay4 sphereRay(ray);
     const PrimitiveRecord* records = g.records.data();
     const TriangleBlock* blocks = g.blocks.data();
+    const SphereBlock* sphereBlocks = g.sphereBlocks.data();
     float tMax = ray.tMax;
     return g.bvh.Traverse<true>(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
-        if (first & kBlockFlag) {
-            const TriangleBlock* block = blocks + (first & ~kBlockFlag);
+        if (first & kTriangleBlockFlag) {
+            const TriangleBlock* block = blocks + (first & kReferenceMask);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
                 if (OccludesTriangleBlock(triangleRay, *block, lanes, t)) return true;
+            }
+            return false;
+        }
+        if (first & kSphereBlockFlag) {
+            const SphereBlock* block = sphereBlocks + (first & kReferenceMask);
+            for (uint32_t j = 0; j < count; j += 4, ++block) {
+                if (OccludesSphereBlock(sphereRay, *block, int(std::min(count - j, 4u)), t)) {
+                    return true;
+                }
             }
             return false;
         }
@@ -529,7 +573,8 @@ GeometryStats Geometry::Stats() const {
     // counted.
     stats.bvhBytes = g.bvh.WideNodes().size() * sizeof(WideBvhNode) +
                      g.records.size() * sizeof(PrimitiveRecord) +
-                     g.blocks.size() * sizeof(TriangleBlock);
+                     g.blocks.size() * sizeof(TriangleBlock) +
+                     g.sphereBlocks.size() * sizeof(SphereBlock);
     stats.buildSeconds = g.buildSeconds;
     return stats;
 }
