@@ -141,6 +141,11 @@ struct Geometry::Impl {
 
     void FillTriangleHit(uint32_t triangle, const TriangleHit& th, const Ray& ray,
                          SurfaceHit& hit) const;
+
+    static bool EntersOwnBox(const Ray& ray, const Bounds3& box);
+    // Whether the bounded primitive `tagged` is hit with t in (0, ray.tMax) and the traversal
+    // would reach it.
+    bool HintOccludes(const Ray& ray, uint32_t tagged) const;
 };
 
 Geometry::Geometry() : impl_(std::make_unique<Impl>()) {}
@@ -506,12 +511,63 @@ bool Geometry::Intersect(const Ray& ray, SurfaceHit& hit) const {
 }
 
 bool Geometry::Occluded(const Ray& ray) const {
+    uint32_t occluder = kNoOccluder;
+    return Occluded(ray, occluder);
+}
+
+// Whether the ray enters `box` with t in (0, tMax), by the traversal's arithmetic (bvh.h):
+// (plane - o) * (1 / d), the far distance widened by kSlabFarScale, NaN distances dropped.
+// Rounding is monotone, so a ray this says enters a primitive's own box enters every node
+// box around it in the traversal too: the primitive's leaf would be visited.
+bool Geometry::Impl::EntersOwnBox(const Ray& ray, const Bounds3& box) {
+    BvhNode node;
+    node.lower = box.lower;
+    node.upper = box.upper;
+    const Vec3 invDirection = 1.0f / ray.direction;
+    const uint32_t negative = (invDirection.x < 0.0f ? 1u : 0u) |
+                              (invDirection.y < 0.0f ? 2u : 0u) |
+                              (invDirection.z < 0.0f ? 4u : 0u);
+    return detail::EntersBox(node, ray.origin, invDirection, negative, ray.tMax);
+}
+
+bool Geometry::Impl::HintOccludes(const Ray& ray, uint32_t tagged) const {
+    const uint32_t index = tagged & kIndexMask;
+    float tHit;
+    switch (Kind(tagged >> kKindShift)) {
+        case Kind::kSphere: {
+            const SphereShape& s = spheres[index];
+            return EntersOwnBox(ray, Widen(SphereBounds(s))) &&
+                   IntersectSphere(s, ray.origin, ray.direction, ray.tMax, tHit);
+        }
+        case Kind::kTriangle: {
+            const Mesh& mesh = MeshOf(index);
+            const uint32_t* v = &mesh.indices[3 * size_t(index - mesh.firstTriangle)];
+            const Vec3& p0 = mesh.positions[v[0]];
+            const Vec3& p1 = mesh.positions[v[1]];
+            const Vec3& p2 = mesh.positions[v[2]];
+            TriangleHit th;
+            return EntersOwnBox(ray, TriangleBounds(p0, p1, p2)) &&
+                   IntersectTriangle(TriangleRay(ray), p0, p1, p2, ray.tMax, th);
+        }
+        case Kind::kCone: {
+            const ConeShape& s = cones[index];
+            return EntersOwnBox(ray, Widen(ConeBounds(s))) &&
+                   IntersectCone(s, ray.origin, ray.direction, ray.tMax, tHit);
+        }
+    }
+    return false;
+}
+
+bool Geometry::Occluded(const Ray& ray, uint32_t& occluder) const {
     const Impl& g = *impl_;
     if (!g.built) return g.CheckUnbuiltIsEmpty();
     for (const PlaneShape& plane : g.planes) {
         float tHit;
         if (IntersectPlane(plane, ray.origin, ray.direction, ray.tMax, tHit)) return true;
     }
+    // The hint's test is exactly the one its leaf would get, and entering its own box means
+    // the traversal reaches that leaf, so a hit here is one the traversal would find too.
+    if (occluder != kNoOccluder && g.HintOccludes(ray, occluder)) return true;
     const TriangleRay4 triangleRay(ray);
     const SphereRay4 sphereRay(ray);
     const PrimitiveRecord* records = g.records.data();
@@ -523,14 +579,21 @@ bool Geometry::Occluded(const Ray& ray) const {
             const TriangleBlock* block = blocks + (first & kReferenceMask);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
-                if (OccludesTriangleBlock(triangleRay, *block, lanes, t)) return true;
+                const int lane = OccludingTriangleLane(triangleRay, *block, lanes, t);
+                if (lane >= 0) {
+                    occluder = Tag(Kind::kTriangle, block->triangle[lane]);
+                    return true;
+                }
             }
             return false;
         }
         if (first & kSphereBlockFlag) {
             const SphereBlock* block = sphereBlocks + (first & kReferenceMask);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
-                if (OccludesSphereBlock(sphereRay, *block, int(std::min(count - j, 4u)), t)) {
+                const int lanes = int(std::min(count - j, 4u));
+                const int lane = OccludingSphereLane(sphereRay, *block, lanes, t);
+                if (lane >= 0) {
+                    occluder = Tag(Kind::kSphere, block->sphere[lane]);
                     return true;
                 }
             }
@@ -540,20 +603,21 @@ bool Geometry::Occluded(const Ray& ray) const {
             const PrimitiveRecord& r = records[i];
             float tHit;
             TriangleHit th;
+            bool hit = false;
             switch (r.GetKind()) {
                 case Kind::kSphere:
-                    if (IntersectSphere(r.Sphere(), ray.origin, ray.direction, t, tHit)) {
-                        return true;
-                    }
+                    hit = IntersectSphere(r.Sphere(), ray.origin, ray.direction, t, tHit);
                     break;
                 case Kind::kTriangle:
-                    if (IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t, th)) {
-                        return true;
-                    }
+                    hit = IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t, th);
                     break;
                 case Kind::kCone:
-                    if (IntersectCone(r.Cone(), ray.origin, ray.direction, t, tHit)) return true;
+                    hit = IntersectCone(r.Cone(), ray.origin, ray.direction, t, tHit);
                     break;
+            }
+            if (hit) {
+                occluder = r.tagged;
+                return true;
             }
         }
         return false;

@@ -64,6 +64,13 @@ public:
     bool IntersectPrimitive(const Ray& ray, float& t, uint32_t& primitive) const;
     // Whether anything is hit with t in (0, ray.tMax); stops at the first hit found.
     bool Occluded(const Ray& ray) const;
+    // The same answer, trying first `occluder`: kNoOccluder or what an earlier call stored
+    // there. On true it names the primitive found (unchanged if a plane occludes). Rays that
+    // neighbouring rays' occluder blocks too skip the traversal: a per-light "shadow cache"
+    // (POV-Ray's light buffer keeps the last object that blocked each light). The hint can
+    // only change how soon the answer comes, never the answer (see HintOccludes).
+    static constexpr uint32_t kNoOccluder = 0xffffffffu;
+    bool Occluded(const Ray& ray, uint32_t& occluder) const;
 
     Bounds3 BoundedExtent() const;  // of all bounded primitives
     GeometryStats Stats() const;

@@ -550,5 +550,57 @@ TEST(Geometry, OccludedAgreesWithIntersectOnAMixedScene) {
     EXPECT_LT(hits, 3000);
 }
 
+// The shadow cache's contract: whatever hint Occluded is given (none, the last occluder, an
+// occluder of an unrelated ray), the answer is Occluded's without one. Shadow rays run from
+// random points towards a light with tMax at the light, so that a hint often lies beyond
+// tMax or off the ray; the scene mixes leaves of spheres only, triangles only and mixed kinds.
+TEST(Geometry, OccludedWithAHintGivesTheSameAnswer) {
+    Geometry g;
+    TestRandom random(8);
+    for (int i = 0; i < 200; ++i) g.AddSphere(random.InBox(-5, 5), random.Uniform(0.1f, 0.6f), 0);
+    for (int i = 0; i < 10; ++i) {
+        const Vec3 base = random.InBox(-5, 5);
+        g.AddCone(base, random.Uniform(0, 1), base + random.UnitVector() * 2.0f,
+                  random.Uniform(0, 1), 0);
+    }
+    std::vector<Vec3> positions;
+    std::vector<uint32_t> indices;
+    for (uint32_t i = 0; i < 300; ++i) {
+        const Vec3 c = random.InBox(-5, 5);
+        for (int k = 0; k < 3; ++k) positions.push_back(c + 0.7f * random.UnitVector());
+        indices.insert(indices.end(), {3 * i, 3 * i + 1, 3 * i + 2});
+    }
+    g.AddMesh(positions, {}, {}, indices, 0);
+    g.Build();
+    const Vec3 light(0.5f, 9.0f, -0.5f);
+    uint32_t cache = Geometry::kNoOccluder;
+    uint32_t stale = Geometry::kNoOccluder;
+    int occluded = 0, sameOccluderAgain = 0;
+    for (int i = 0; i < 20000; ++i) {
+        // Neighbouring points, as neighbouring samples of an image are, with jumps.
+        const Vec3 p = i % 50 == 0 ? random.InBox(-6, 6) : random.InBox(-6, 6) * 0.02f +
+                                                             Vec3(float(i % 7), -5.5f, 0.0f);
+        const Vec3 toLight = light - p;
+        const float distance = glm::length(toLight);
+        const float tMax = i % 4 == 0 ? random.Uniform(0.1f, 1.0f) * distance : distance;
+        const Ray ray{p, toLight / distance, tMax};
+        const bool expected = g.Occluded(ray);
+        uint32_t none = Geometry::kNoOccluder;
+        ASSERT_EQ(g.Occluded(ray, none), expected) << "ray " << i;
+        uint32_t unrelated = stale;
+        ASSERT_EQ(g.Occluded(ray, unrelated), expected) << "ray " << i;
+        const uint32_t before = cache;
+        ASSERT_EQ(g.Occluded(ray, cache), expected) << "ray " << i;
+        if (expected) {
+            ++occluded;
+            if (cache == before) ++sameOccluderAgain;
+            if (i % 97 == 0) stale = cache;
+        }
+    }
+    EXPECT_GT(occluded, 2000);
+    // The cache earns its keep: consecutive shadow rays are often blocked by the same one.
+    EXPECT_GT(sameOccluderAgain, occluded / 10);
+}
+
 }  // namespace
 }  // namespace rayfarm::render

@@ -36,7 +36,9 @@ Integrator::Integrator(const World& world, const RenderSettings& settings)
     : world_(world),
       settings_(settings),
       camera_(world.camera, settings.width, settings.height),
-      maxDepth_(settings.maxDepth) {}
+      maxDepth_(settings.maxDepth),
+      occluders_(world.lights.size() * size_t(std::max(settings.maxDepth, 0) + 1),
+                 Geometry::kNoOccluder) {}
 
 Color Integrator::SampleRadiance(int px, int py, int sampleIndex, RayCounts& rays) const {
     const int n = settings_.samplesPerAxis;
@@ -61,10 +63,12 @@ Color Integrator::Trace(const Ray& ray, int depth, Color weight, uint64_t path,
 }
 
 Color Integrator::Transmittance(const Vec3& origin, const Vec3& direction, float distance,
-                                RayCounts& rays) const {
+                                uint32_t& occluder, RayCounts& rays) const {
     Ray ray{origin, direction, distance};
     ++rays.shadow;
-    if (!world_.anyTransparent) return world_.geometry.Occluded(ray) ? Color(0.0f) : Color(1.0f);
+    if (!world_.anyTransparent) {
+        return world_.geometry.Occluded(ray, occluder) ? Color(0.0f) : Color(1.0f);
+    }
 
     // Lighter shadows: walk through transparent surfaces, each one filtering the light.
     Color transmittance(1.0f);
@@ -132,7 +136,8 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
             const float cosine = glm::dot(nLight, l);
             if (cosine <= 0.0f) continue;
             const Color visible =
-                Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l, lightDistance, rays);
+                Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l, lightDistance,
+                              occluders_[size_t(depth) * world_.lights.size() + li], rays);
             if (MaxComponent(visible) <= 0.0f) continue;
             lightDiffuse += visible * cosine;
             if (hasSpecular) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "common/render/camera.h"
 #include "common/render/sampler.h"
@@ -15,6 +16,7 @@ namespace rayfarm::render {
 //   texture * (ka*Ia + sum Ip*kd*(N.L)) + sum Ip*ks*(N.H)^n + kr*L_reflected + kt*L_refracted
 // A scene pays only for the features it uses: point lights fire one shadow ray, gloss and
 // translucency 0 trace exact mirror and refraction rays, opaque scenes use any-hit shadows.
+// Not thread-safe: one per thread (it keeps a shadow cache, which changes only speed).
 class Integrator {
 public:
     Integrator(const World& world, const RenderSettings& settings);
@@ -30,13 +32,18 @@ private:
                 const StratifiedSampler& sampler, RayCounts& rays) const;
     // Fraction of light passing from `origin` along `direction` for `distance`; 0 or 1 in an
     // opaque scene, attenuated by each transparent surface crossed otherwise.
+    // `occluder` is the shadow cache entry of the light and depth (Geometry::Occluded).
     Color Transmittance(const Vec3& origin, const Vec3& direction, float distance,
-                        RayCounts& rays) const;
+                        uint32_t& occluder, RayCounts& rays) const;
 
     const World& world_;
     RenderSettings settings_;
     Camera camera_;
     int maxDepth_;
+    // What last blocked each light's shadow rays at each depth, tried first by the next one
+    // (neighbouring samples are mostly blocked by the same primitive). Only the time to the
+    // answer depends on it, so the order tiles and samples come in cannot change an image.
+    mutable std::vector<uint32_t> occluders_;
 };
 
 }  // namespace rayfarm::render

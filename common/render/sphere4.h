@@ -127,12 +127,13 @@ struct SphereRay4 {
     return found;
 }
 
-// Whether any of the first `lanes` lanes is hit with t in (0, tMax).
-[[gnu::always_inline]] inline bool OccludesSphereBlock(const SphereRay4& r,
+// The first of the first `lanes` lanes hit with t in (0, tMax), or -1: for any-hit queries.
+[[gnu::always_inline]] inline int OccludingSphereLane(const SphereRay4& r,
                                                       const SphereBlock& block, int lanes,
                                                       float tMax) {
     float tHit[4];
-    return SphereBlockRoots(r, block, lanes, tMax, tHit) != 0;
+    const uint32_t mask = SphereBlockRoots(r, block, lanes, tMax, tHit);
+    return mask != 0 ? __builtin_ctz(mask) : -1;
 }
 
 }  // namespace rayfarm::render

@@ -70,7 +70,7 @@ TEST(Sphere4, FindsWhatTheScalarLoopFinds) {
         const int blockLane = IntersectSphereBlock(blockRay, block, lanes, blockT);
         ++rounds;
         ASSERT_EQ(blockLane, scalarLane) << "round " << round;
-        ASSERT_EQ(OccludesSphereBlock(blockRay, block, lanes, tMax), scalarLane >= 0)
+        ASSERT_EQ(OccludingSphereLane(blockRay, block, lanes, tMax) >= 0, scalarLane >= 0)
             << "round " << round;
         ASSERT_EQ(blockT, scalarT) << "round " << round;
         if (scalarLane < 0) continue;
@@ -93,7 +93,7 @@ TEST(Sphere4, IgnoresLanesPastTheCount) {
     const SphereRay4 blockRay(ray);
     float t = kInfinity;
     EXPECT_EQ(IntersectSphereBlock(blockRay, block, 1, t), -1);
-    EXPECT_FALSE(OccludesSphereBlock(blockRay, block, 1, kInfinity));
+    EXPECT_EQ(OccludingSphereLane(blockRay, block, 1, kInfinity), -1);
     EXPECT_EQ(IntersectSphereBlock(blockRay, block, 2, t), 1);
     EXPECT_EQ(t, 9.0f);
 }

@@ -174,8 +174,8 @@ struct alignas(16) TriangleLanes {
     return found;
 }
 
-// Whether any of the first `lanes` lanes is hit with t in (0, tMax).
-[[gnu::always_inline]] inline bool OccludesTriangleBlock(const TriangleRay4& r,
+// The first of the first `lanes` lanes hit with t in (0, tMax), or -1: for any-hit queries.
+[[gnu::always_inline]] inline int OccludingTriangleLane(const TriangleRay4& r,
                                                         const TriangleBlock& block, int lanes,
                                                         float tMax) {
     TriangleLanes values;
@@ -189,9 +189,9 @@ struct alignas(16) TriangleLanes {
                 ? IntersectTriangle(r.ray, block.Vertex(0, lane), block.Vertex(1, lane),
                                     block.Vertex(2, lane), tMax, hit)
                 : FinishTriangleLane(values, lane, tMax, hit);
-        if (hitLane) return true;
+        if (hitLane) return lane;
     }
-    return false;
+    return -1;
 }
 
 }  // namespace rayfarm::render

@@ -73,7 +73,7 @@ TEST(Triangle4, FindsWhatTheScalarLoopFinds) {
         const int blockLane = IntersectTriangleBlock(blockRay, block, lanes, blockT, blockHit);
         ++rounds;
         ASSERT_EQ(blockLane, scalarLane) << "round " << round;
-        ASSERT_EQ(OccludesTriangleBlock(blockRay, block, lanes, tMax), scalarLane >= 0)
+        ASSERT_EQ(OccludingTriangleLane(blockRay, block, lanes, tMax) >= 0, scalarLane >= 0)
             << "round " << round;
         if (scalarLane < 0) continue;
         ++hits;
