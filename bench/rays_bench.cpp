@@ -15,7 +15,9 @@
 #include <time.h>
 
 #include "bench/ray_scenes.h"
+#include "common/render/bvh.h"
 #include "common/render/geometry.h"
+#include "common/render/traversal_simd.h"
 #include "common/util/stopwatch.h"
 
 #ifdef RAYFARM_BENCH_EMBREE
@@ -400,6 +402,8 @@ int Run(int argc, char** argv) {
     std::printf("# rayfarm-bench-rays: %dx%d pixels, %dx%d jittered samples, %d reps (median)\n",
                 options.rays.width, options.rays.height, options.rays.samplesPerSide,
                 options.rays.samplesPerSide, options.reps);
+    std::printf("rayfarm: %d-wide BVH, %s node test (RAYFARM_SIMD=sse forces SSE)\n",
+                render::kBvhWidth, render::TraversalSimdName(render::DefaultTraversalSimd()));
     std::printf("timing: %s\n", gWallClock ? "wall clock"
                                             : "1 thread: thread CPU time; 2 threads: wall clock");
     if (RAYFARM_HAVE_EMBREE && options.embree) {

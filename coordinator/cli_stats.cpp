@@ -35,7 +35,8 @@ nlohmann::json ToJson(const RenderReport& r) {
                      {"planes", r.geometry.planes},
                      {"bvh_nodes", r.geometry.bvhNodes},
                      {"bvh_bytes", r.geometry.bvhBytes},
-                     {"bvh_build_seconds", r.geometry.buildSeconds}};
+                     {"bvh_build_seconds", r.geometry.buildSeconds},
+                     {"traversal_simd", r.geometry.traversalSimd}};
     if (!r.farm.is_null()) j["farm"] = r.farm;
     return j;
 }

@@ -245,12 +245,17 @@ std::vector<uint32_t> Bvh::Build(const std::vector<Bounds3>& bounds,
     return order;
 }
 
-// Gathers up to four descendants of a binary node by repeatedly opening the interior one with
+void Bvh::SetSimd(TraversalSimd simd) {
+    RAYFARM_CHECK(simd != TraversalSimd::kAvx || CpuHasAvx());
+    simd_ = simd;
+}
+
+// Gathers up to kBvhWidth descendants of a binary node by repeatedly opening the interior one with
 // the largest surface area (the one a ray is most likely to enter; Wald et al. 2008), emits
 // them as one wide node and recurses into the interior ones, depth first. A leaf root becomes a
 // wide root with a single leaf child. Returns the wide node's index.
 uint32_t Bvh::Collapse(uint32_t binary) {
-    uint32_t slots[4];
+    uint32_t slots[kBvhWidth];
     int count = 0;
     if (nodes_[binary].IsLeaf()) {
         slots[count++] = binary;
@@ -258,7 +263,7 @@ uint32_t Bvh::Collapse(uint32_t binary) {
         slots[count++] = binary + 1;
         slots[count++] = nodes_[binary].offset;
     }
-    while (count < 4) {
+    while (count < kBvhWidth) {
         int widest = -1;
         float widestArea = -1.0f;
         for (int i = 0; i < count; ++i) {
@@ -280,7 +285,7 @@ uint32_t Bvh::Collapse(uint32_t binary) {
     wide_.emplace_back();
     {
         WideBvhNode& node = wide_[index];
-        for (int i = 0; i < 4; ++i) {
+        for (int i = 0; i < kBvhWidth; ++i) {
             for (int axis = 0; axis < 3; ++axis) {
                 node.planes[2 * axis][i] = kInfinity;
                 node.planes[2 * axis + 1][i] = -kInfinity;

@@ -26,9 +26,14 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__)
+#include <immintrin.h>
+#define RAYFARM_BVH_AVX 1
+#endif
 
 #include "common/geometry/bounds.h"
 #include "common/geometry/ray.h"
+#include "common/render/traversal_simd.h"
 
 namespace rayfarm::render {
 
@@ -44,18 +49,21 @@ struct BvhNode {
 };
 static_assert(sizeof(BvhNode) == 32, "two nodes per 64-byte cache line");
 
-// The tree the traversal walks: the binary tree collapsed to four children per node (Wald,
-// Benthin and Boulos, "Getting Rid of Packets", 2008; Embree's BVH4). The children's boxes are
+// Children per node of the tree the traversal walks.
+inline constexpr int kBvhWidth = 8;
+
+// The tree the traversal walks: the binary tree collapsed to eight children per node (Wald,
+// Benthin and Boulos, "Getting Rid of Packets", 2008; Embree's BVH8). The children's boxes are
 // stored plane by plane, [plane][child] with planes lower x, upper x, lower y, upper y, lower z,
-// upper z, so that one 4-wide SIMD operation handles one plane of all four children. A slot
-// with no child has an empty box (lower +inf, upper -inf), which no ray enters.
+// upper z, so that SIMD operations handle one plane of all the children at once. A slot with
+// no child has an empty box (lower +inf, upper -inf), which no ray enters.
 struct alignas(64) WideBvhNode {
-    float planes[6][4];
-    uint32_t child[4];  // interior child: its node index; leaf child: its first primitive
-    uint8_t count[4];   // primitives of a leaf child; 0 for an interior child or no child
-    uint32_t unused[3] = {};
+    float planes[6][kBvhWidth];
+    uint32_t child[kBvhWidth];  // interior child: its node index; leaf child: its first primitive
+    uint8_t count[kBvhWidth];   // primitives of a leaf child; 0 for an interior child or none
+    uint32_t unused[6] = {};
 };
-static_assert(sizeof(WideBvhNode) == 128, "two cache lines per node");
+static_assert(sizeof(WideBvhNode) == 256, "four cache lines per node");
 
 struct BvhBuildOptions {
     int bins = 32;                // SAH candidate planes per axis are bins - 1
@@ -69,9 +77,9 @@ public:
     // switching from SAH to median splits (which halve the count) at kMaxSahDepth.
     static constexpr int kStackSize = 128;
     static constexpr int kMaxSahDepth = 64;
-    // A wide node visit pushes up to four entries and pops one, and wide nodes are no deeper
-    // than binary ones.
-    static constexpr int kWideStackSize = 3 * kStackSize + 4;
+    // A wide node visit leaves up to kBvhWidth - 1 entries on the stack, and wide nodes are no
+    // deeper than binary ones.
+    static constexpr int kWideStackSize = (kBvhWidth - 1) * kStackSize + kBvhWidth;
 
     // Builds over one box per primitive and returns the leaf order: leaf position i holds the
     // primitive bounds[order[i]]. Every box must be non-empty and finite (the caller leaves
@@ -92,7 +100,7 @@ public:
     template <typename Remap>
     void RemapLeaves(Remap&& remap) {
         for (WideBvhNode& node : wide_) {
-            for (int i = 0; i < 4; ++i) {
+            for (int i = 0; i < kBvhWidth; ++i) {
                 if (node.count[i] > 0) node.child[i] = remap(node.child[i], node.count[i]);
             }
         }
@@ -107,13 +115,30 @@ public:
     template <bool kAnyHit = false, typename LeafFunction>
     bool Traverse(const Ray& ray, float& tMax, LeafFunction&& leaf) const;
 
+    // The node test's instructions (DefaultTraversalSimd unless set); the answers are the
+    // same either way. Asking for AVX on a CPU without it is a programming error.
+    TraversalSimd Simd() const { return simd_; }
+    void SetSimd(TraversalSimd simd);
+
 private:
     uint32_t Collapse(uint32_t binary);
+    // The traversal with the node test of `Boxes`, inlined whole into the two entry points
+    // below so that the AVX one is compiled for AVX throughout (gnu::flatten).
+    template <typename Boxes, bool kAnyHit, typename LeafFunction>
+    bool TraverseWith(const Ray& ray, float& tMax, LeafFunction&& leaf) const;
+    template <bool kAnyHit, typename LeafFunction>
+    [[gnu::flatten]] bool TraverseSse(const Ray& ray, float& tMax, LeafFunction&& leaf) const;
+#if RAYFARM_BVH_AVX
+    template <bool kAnyHit, typename LeafFunction>
+    [[gnu::target("avx"), gnu::flatten]] bool TraverseAvx(const Ray& ray, float& tMax,
+                                                         LeafFunction&& leaf) const;
+#endif
 
     std::vector<BvhNode> nodes_;
     std::vector<WideBvhNode> wide_;
     Bounds3 rootBounds_;
     int depth_ = 0;
+    TraversalSimd simd_ = DefaultTraversalSimd();
 };
 
 namespace detail {
@@ -191,26 +216,128 @@ struct Lanes {
 };
 #endif
 
-// Asks for both cache lines of a wide node ahead of its visit.
+// Asks for the cache lines of a wide node ahead of its visit.
 inline void Prefetch(const WideBvhNode* node) {
-    __builtin_prefetch(node);
-    __builtin_prefetch(reinterpret_cast<const char*>(node) + 64);
+    const char* bytes = reinterpret_cast<const char*>(node);
+    for (size_t line = 0; line < sizeof(WideBvhNode); line += 64) __builtin_prefetch(bytes + line);
 }
+
+// A ray's slab-test values: its origin, 1 / direction, and which plane of each axis it meets
+// first (upper where the direction is negative).
+struct SlabRay {
+    Vec3 origin;
+    Vec3 invDirection;
+    int nearX, nearY, nearZ;  // plane rows of WideBvhNode::planes
+
+    explicit SlabRay(const Ray& ray)
+        : origin(ray.origin),
+          invDirection(1.0f / ray.direction),
+          nearX(invDirection.x < 0.0f ? 1 : 0),
+          nearY(invDirection.y < 0.0f ? 3 : 2),
+          nearZ(invDirection.z < 0.0f ? 5 : 4) {}
+};
+
+// The node test: which children the ray enters with t in (0, tMax), by the same arithmetic per
+// box as a scalar slab test, (plane - o) * (1 / d), the far distance widened by kSlabFarScale,
+// max/min dropping a NaN distance; tEntry gets where it enters each. Four boxes at a time.
+struct SseBoxes {
+    struct Ray4 {
+        Lanes ox, oy, oz, ix, iy, iz;
+        int nearX, nearY, nearZ;
+        explicit Ray4(const SlabRay& r)
+            : ox(r.origin.x), oy(r.origin.y), oz(r.origin.z),
+              ix(r.invDirection.x), iy(r.invDirection.y), iz(r.invDirection.z),
+              nearX(r.nearX), nearY(r.nearY), nearZ(r.nearZ) {}
+    };
+    using RayData = Ray4;
+
+    static uint32_t Enter(const WideBvhNode& node, const Ray4& r, float tMax, float* tEntry) {
+        const Lanes farScale(kSlabFarScale), zero(0.0f), tMaxLanes(tMax);
+        uint32_t mask = 0;
+        for (int group = 0; group < kBvhWidth; group += 4) {
+            const auto plane = [&](int p) { return Lanes::Load(&node.planes[p][group]); };
+            const Lanes t0 = Max((plane(r.nearZ) - r.oz) * r.iz,
+                                 Max((plane(r.nearY) - r.oy) * r.iy,
+                                     Max((plane(r.nearX) - r.ox) * r.ix, zero)));
+            const Lanes t1 = Min((plane(9 - r.nearZ) - r.oz) * r.iz * farScale,
+                                 Min((plane(5 - r.nearY) - r.oy) * r.iy * farScale,
+                                     Min((plane(1 - r.nearX) - r.ox) * r.ix * farScale,
+                                         tMaxLanes)));
+            mask |= LessEqualMask(t0, t1) << group;
+            t0.Store(&tEntry[group]);
+        }
+        return mask;
+    }
+};
+
+#if RAYFARM_BVH_AVX
+// The same node test eight boxes at a time: the same operations in the same order on the same
+// values (vmaxps/vminps drop a NaN in their first operand as maxps/minps do).
+struct AvxBoxes {
+    struct Ray8 {
+        __m256 ox, oy, oz, ix, iy, iz;
+        int nearX, nearY, nearZ;
+        [[gnu::target("avx")]] explicit Ray8(const SlabRay& r)
+            : ox(_mm256_set1_ps(r.origin.x)), oy(_mm256_set1_ps(r.origin.y)),
+              oz(_mm256_set1_ps(r.origin.z)), ix(_mm256_set1_ps(r.invDirection.x)),
+              iy(_mm256_set1_ps(r.invDirection.y)), iz(_mm256_set1_ps(r.invDirection.z)),
+              nearX(r.nearX), nearY(r.nearY), nearZ(r.nearZ) {}
+    };
+    using RayData = Ray8;
+
+    // (plane - o) * (1 / d) for eight boxes' planes.
+    [[gnu::target("avx"), gnu::always_inline]] static __m256 Slab(const float* plane, __m256 o,
+                                                                  __m256 inv) {
+        return _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(plane), o), inv);
+    }
+
+    [[gnu::target("avx")]] static uint32_t Enter(const WideBvhNode& node, const Ray8& r,
+                                                 float tMax, float* tEntry) {
+        static_assert(kBvhWidth == 8);
+        const __m256 farScale = _mm256_set1_ps(kSlabFarScale);
+        const __m256 t0 = _mm256_max_ps(
+            Slab(node.planes[r.nearZ], r.oz, r.iz),
+            _mm256_max_ps(Slab(node.planes[r.nearY], r.oy, r.iy),
+                          _mm256_max_ps(Slab(node.planes[r.nearX], r.ox, r.ix),
+                                        _mm256_setzero_ps())));
+        const __m256 t1 = _mm256_min_ps(
+            _mm256_mul_ps(Slab(node.planes[9 - r.nearZ], r.oz, r.iz), farScale),
+            _mm256_min_ps(_mm256_mul_ps(Slab(node.planes[5 - r.nearY], r.oy, r.iy), farScale),
+                          _mm256_min_ps(_mm256_mul_ps(Slab(node.planes[1 - r.nearX], r.ox, r.ix),
+                                                      farScale),
+                                        _mm256_set1_ps(tMax))));
+        _mm256_store_ps(tEntry, t0);
+        return uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OQ)));
+    }
+};
+#endif
 
 }  // namespace detail
 
 template <bool kAnyHit, typename LeafFunction>
 bool Bvh::Traverse(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
     if (wide_.empty()) return false;
-    const Vec3 invDirection = 1.0f / ray.direction;
-    // Which plane of each axis the ray meets first: upper where the direction is negative.
-    const int nearX = invDirection.x < 0.0f ? 1 : 0;
-    const int nearY = invDirection.y < 0.0f ? 3 : 2;
-    const int nearZ = invDirection.z < 0.0f ? 5 : 4;
-    const detail::Lanes ox(ray.origin.x), oy(ray.origin.y), oz(ray.origin.z);
-    const detail::Lanes ix(invDirection.x), iy(invDirection.y), iz(invDirection.z);
-    const detail::Lanes farScale(detail::kSlabFarScale);
-    const detail::Lanes zero(0.0f);
+#if RAYFARM_BVH_AVX
+    if (simd_ == TraversalSimd::kAvx) return TraverseAvx<kAnyHit>(ray, tMax, leaf);
+#endif
+    return TraverseSse<kAnyHit>(ray, tMax, leaf);
+}
+
+template <bool kAnyHit, typename LeafFunction>
+bool Bvh::TraverseSse(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
+    return TraverseWith<detail::SseBoxes, kAnyHit>(ray, tMax, leaf);
+}
+
+#if RAYFARM_BVH_AVX
+template <bool kAnyHit, typename LeafFunction>
+bool Bvh::TraverseAvx(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
+    return TraverseWith<detail::AvxBoxes, kAnyHit>(ray, tMax, leaf);
+}
+#endif
+
+template <typename Boxes, bool kAnyHit, typename LeafFunction>
+bool Bvh::TraverseWith(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
+    const typename Boxes::RayData boxRay{detail::SlabRay(ray)};
     const WideBvhNode* nodes = wide_.data();
 
     // Entries to visit, nearest on top; t is where the ray enters the entry's box.
@@ -227,21 +354,9 @@ bool Bvh::Traverse(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
             if (leaf(current.child, current.count, tMax)) return true;
         } else {
             const WideBvhNode& node = nodes[current.child];
-            // The same arithmetic per box as a scalar slab test: (plane - o) * (1 / d), the far
-            // distance widened by kSlabFarScale; max/min drop a NaN distance.
-            const detail::Lanes t0 = Max(
-                (detail::Lanes::Load(node.planes[nearZ]) - oz) * iz,
-                Max((detail::Lanes::Load(node.planes[nearY]) - oy) * iy,
-                    Max((detail::Lanes::Load(node.planes[nearX]) - ox) * ix, zero)));
-            const detail::Lanes t1 = Min(
-                (detail::Lanes::Load(node.planes[5 - (nearZ - 4)]) - oz) * iz * farScale,
-                Min((detail::Lanes::Load(node.planes[3 - (nearY - 2)]) - oy) * iy * farScale,
-                    Min((detail::Lanes::Load(node.planes[1 - nearX]) - ox) * ix * farScale,
-                        detail::Lanes(tMax))));
-            uint32_t mask = LessEqualMask(t0, t1);
+            alignas(32) float tEntry[kBvhWidth];
+            uint32_t mask = Boxes::Enter(node, boxRay, tMax, tEntry);
             if (mask != 0) {
-                alignas(16) float tEntry[4];
-                t0.Store(tEntry);
                 const int first = __builtin_ctz(mask);
                 mask &= mask - 1;
                 if (mask == 0) {
@@ -263,7 +378,7 @@ bool Bvh::Traverse(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
                     continue;
                 }
                 // Push every entered child, sorted so that the nearest is on top (at most
-                // four: an insertion sort). Ties keep slot order. Interior children are
+                // eight: an insertion sort). Ties keep slot order. Interior children are
                 // prefetched: most will be visited, and their loads are what traversal waits on.
                 const int base = size;
                 for (int i = first;;) {

@@ -1,5 +1,6 @@
 #include "common/render/test_random.h"
 #include "common/render/bvh.h"
+#include "common/render/traversal_simd.h"
 #include "common/render/triangle4.h"
 
 #include <gtest/gtest.h>
@@ -212,10 +213,21 @@ bool RayMeetsBox(const Ray& ray, const Bounds3& box) {
     return t0 <= t1;
 }
 
-// Every primitive whose box the ray meets is handed to the leaf function.
-void ExpectTraversalIsConservative(const Bvh& bvh, const std::vector<Bounds3>& boxes,
+std::vector<TraversalSimd> SimdKinds() {
+    std::vector<TraversalSimd> kinds = {TraversalSimd::kSse};
+    if (CpuHasAvx()) kinds.push_back(TraversalSimd::kAvx);
+    return kinds;
+}
+
+// Every primitive whose box the ray meets is handed to the leaf function, with either node
+// test.
+void ExpectTraversalIsConservative(const Bvh& tree, const std::vector<Bounds3>& boxes,
                                    const std::vector<uint32_t>& order, uint64_t seed,
                                    const Bounds3& region) {
+  for (const TraversalSimd simd : SimdKinds()) {
+    SCOPED_TRACE(TraversalSimdName(simd));
+    Bvh bvh = tree;
+    bvh.SetSimd(simd);
     TestRandom random(seed);
     for (int i = 0; i < 500; ++i) {
         Vec3 origin;
@@ -241,6 +253,71 @@ void ExpectTraversalIsConservative(const Bvh& bvh, const std::vector<Bounds3>& b
             }
         }
     }
+  }
+}
+
+// The SSE and AVX node tests must walk the tree identically, pruning included, or a farm of
+// mixed machines would not give the same bytes: the leaves come in the same order with the
+// same tMax, for nearest-hit walks whose leaf function lowers tMax and any-hit walks that
+// stop.
+TEST(Bvh, SseAndAvxNodeTestsVisitTheSameLeavesInTheSameOrder) {
+    if (!CpuHasAvx()) GTEST_SKIP() << "no AVX on this CPU";
+    TestRandom random(57);
+    std::vector<Bounds3> boxes;
+    for (int i = 0; i < 4000; ++i) {
+        const Vec3 c = random.InBox(-10, 10);
+        boxes.push_back({c - random.InBox(0, 1.5f), c + random.InBox(0, 1.5f)});
+    }
+    Bvh bvh;
+    bvh.Build(boxes);
+    struct Visit {
+        uint32_t first, count;
+        float tMax;
+        bool operator==(const Visit&) const = default;
+    };
+    const auto walk = [&](TraversalSimd simd, const Ray& ray, bool anyHit) {
+        Bvh copy = bvh;
+        copy.SetSimd(simd);
+        std::vector<Visit> visits;
+        float tMax = ray.tMax;
+        const auto leaf = [&](uint32_t first, uint32_t count, float& t) {
+            visits.push_back({first, count, t});
+            // A "hit" at a distance that depends on the leaf only, now and then.
+            const float distance = float((first * 2654435761u) % 4000u) / 100.0f;
+            if (first % 3 == 0 && distance < t) t = distance;
+            return anyHit && visits.size() == 5;
+        };
+        if (anyHit) {
+            copy.Traverse<true>(ray, tMax, leaf);
+        } else {
+            copy.Traverse(ray, tMax, leaf);
+        }
+        return visits;
+    };
+    size_t totalVisits = 0;
+    for (int i = 0; i < 2000; ++i) {
+        const Vec3 origin = random.InBox(-12, 12);
+        Vec3 direction = random.UnitVector();
+        if (i % 10 == 0) {
+            direction = Vec3(0.0f);
+            direction[i % 3] = i % 20 ? 1.0f : -1.0f;
+        } else if (i % 2 == 1) {
+            // Through a box corner, where rounding decides whether the box is entered.
+            const Bounds3& box = boxes[size_t(i) % boxes.size()];
+            const Vec3 corner(i & 2 ? box.lower.x : box.upper.x, i & 4 ? box.lower.y : box.upper.y,
+                              i & 8 ? box.lower.z : box.upper.z);
+            if (corner == origin) continue;
+            direction = glm::normalize(corner - origin);
+        }
+        const Ray ray{origin, direction,
+                      i % 4 == 0 ? random.Uniform(1, 30) : kInfinity};
+        for (const bool anyHit : {false, true}) {
+            const std::vector<Visit> sse = walk(TraversalSimd::kSse, ray, anyHit);
+            ASSERT_TRUE(sse == walk(TraversalSimd::kAvx, ray, anyHit)) << "ray " << i;
+            totalVisits += sse.size();
+        }
+    }
+    EXPECT_GT(totalVisits, 10000u);
 }
 
 TEST(Bvh, TreeIsWellFormedAndTraversalConservative) {

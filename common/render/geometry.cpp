@@ -640,6 +640,7 @@ GeometryStats Geometry::Stats() const {
                      g.blocks.size() * sizeof(TriangleBlock) +
                      g.sphereBlocks.size() * sizeof(SphereBlock);
     stats.buildSeconds = g.buildSeconds;
+    stats.traversalSimd = TraversalSimdName(g.bvh.Simd());
     return stats;
 }
 

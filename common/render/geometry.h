@@ -30,6 +30,7 @@ struct GeometryStats {
     size_t bvhNodes = 0;
     size_t bvhBytes = 0;     // nodes + primitive index arrays + primitive data
     double buildSeconds = 0;
+    const char* traversalSimd = "";  // "avx" or "sse": the node test this process uses
 };
 
 // All the shapes of a world in single precision, with a bounding volume hierarchy over the

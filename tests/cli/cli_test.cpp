@@ -12,6 +12,7 @@
 
 #include "common/image/compare.h"
 #include "common/image/image.h"
+#include "common/render/traversal_simd.h"
 
 namespace {
 
@@ -33,10 +34,12 @@ protected:
     }
     void TearDown() override { fs::remove_all(dir_); }
 
-    // Runs `rayfarm ARGS` with a time bound, capturing both streams.
-    CommandResult Rayfarm(const std::string& args) {
+    // Runs `rayfarm ARGS` with a time bound, capturing both streams; `environment` is put in
+    // front of the command (VAR=value ...).
+    CommandResult Rayfarm(const std::string& args, const std::string& environment = "") {
         const std::string out = (dir_ / "stdout").string(), err = (dir_ / "stderr").string();
-        const std::string command = "timeout 120 " + std::string(RAYFARM_BIN_DIR) + "/rayfarm " +
+        const std::string command = environment + " timeout 120 " +
+                                    std::string(RAYFARM_BIN_DIR) + "/rayfarm " +
                                     args + " >" + out + " 2>" + err + " </dev/null";
         int status = std::system(command.c_str());
         CommandResult run;
@@ -109,6 +112,25 @@ TEST_F(Cli, SameBytesForOneAndTwoThreadsAndAnyTile) {
     ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("a.exr") + " --threads 1 --tile 7 -q").exitCode, 0);
     ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("b.exr") + " --threads 2 --tile 32 -q").exitCode, 0);
     CommandResult same = Rayfarm("compare " + Path("a.exr") + " " + Path("b.exr"));
+    EXPECT_EQ(same.exitCode, 0) << same.out;
+    EXPECT_NE(same.out.find("identical"), std::string::npos);
+}
+
+// A farm may mix machines with and without AVX: the BVH node test must give the same bytes
+// either way. The showcase has a mesh, spheres, planes, mirrors, glass and soft shadows.
+TEST_F(Cli, SameBytesWithSseAndAvxNodeTests) {
+    const std::string scene = Source("scenes/showcase.sdl");
+    const std::string size = " --width 64 --height 48 --spp 2 -q --stats ";
+    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("sse.exr") + size + Path("sse.json"),
+                      "RAYFARM_SIMD=sse")
+                  .exitCode, 0);
+    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("auto.exr") + size + Path("auto.json"))
+                  .exitCode, 0);
+    EXPECT_EQ(nlohmann::json::parse(Slurp(Path("sse.json")))["geometry"]["traversal_simd"], "sse");
+    const nlohmann::json stats = nlohmann::json::parse(Slurp(Path("auto.json")));
+    const std::string simd = stats["geometry"]["traversal_simd"];
+    EXPECT_EQ(simd, rayfarm::render::CpuHasAvx() ? "avx" : "sse");
+    CommandResult same = Rayfarm("compare " + Path("sse.exr") + " " + Path("auto.exr"));
     EXPECT_EQ(same.exitCode, 0) << same.out;
     EXPECT_NE(same.out.find("identical"), std::string::npos);
 }
