@@ -231,6 +231,7 @@ void Geometry::Build() {
 
     BvhBuildOptions bvhOptions;
     bvhOptions.traversalCost = 3.0f;
+    bvhOptions.maxLeafPrimitives = 8;
     const std::vector<uint32_t> order = g.bvh.Build(bounds, bvhOptions);
     g.bvh.ReleaseBinaryNodes();  // the traversal reads only the wide tree
     bounds = {};
