@@ -104,8 +104,9 @@ struct ConeSurface {
 };
 
 // The surface at a computed hit point, re-projected onto the side at the same height and
-// angle. The outward normal is the gradient of |q| - (r0 + k z): q/|q| - k axis.
-inline ConeSurface ConeSurfaceAt(const ConeShape& s, const Vec3& pHit) {
+// angle. The outward normal is the gradient of |q| - (r0 + k z): q/|q| - k axis. Without
+// `withUv` the uv is left 0 (no atan2).
+inline ConeSurface ConeSurfaceAt(const ConeShape& s, const Vec3& pHit, bool withUv = true) {
     constexpr float kInv2Pi = 0.159154943091895335769f;
     const Frame frame = Frame::FromAxis(s.axis);
     const Vec3 f = pHit - s.base;
@@ -117,11 +118,14 @@ inline ConeSurface ConeSurfaceAt(const ConeShape& s, const Vec3& pHit) {
     const float z = std::clamp(height, 0.0f, s.length);
     const float fraction = z / s.length;
     const float radius = s.baseRadius + (s.apexRadius - s.baseRadius) * fraction;
-    float u = std::atan2(glm::dot(radial, frame.v), glm::dot(radial, frame.u)) * kInv2Pi;
-    if (u < 0.0f) u += 1.0f;
-    if (u >= 1.0f) u = 0.0f;
+    float u = 0.0f;
+    if (withUv) {
+        u = std::atan2(glm::dot(radial, frame.v), glm::dot(radial, frame.u)) * kInv2Pi;
+        if (u < 0.0f) u += 1.0f;
+        if (u >= 1.0f) u = 0.0f;
+    }
     return {s.base + z * s.axis + radius * radial, glm::normalize(radial - s.Slope() * s.axis),
-            Vec2(u, fraction)};
+            withUv ? Vec2(u, fraction) : Vec2(0.0f)};
 }
 
 }  // namespace rayfarm::render

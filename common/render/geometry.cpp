@@ -456,7 +456,7 @@ bool Geometry::IntersectPrimitive(const Ray& ray, float& t, uint32_t& primitive)
     return true;
 }
 
-bool Geometry::Intersect(const Ray& ray, SurfaceHit& hit) const {
+bool Geometry::Intersect(const Ray& ray, SurfaceHit& hit, HitUv uv) const {
     const Impl& g = *impl_;
     if (!g.built) return g.CheckUnbuiltIsEmpty();
     Impl::Nearest found;
@@ -485,7 +485,8 @@ bool Geometry::Intersect(const Ray& ray, SurfaceHit& hit) const {
     // The shapes' own arrays hold the same floats as the copies the intersectors read.
     switch (Kind(nearest >> kKindShift)) {
         case Kind::kSphere: {
-            const SphereSurface surface = SphereSurfaceAt(g.spheres[index], ray.At(tMax));
+            const SphereSurface surface =
+                SphereSurfaceAt(g.spheres[index], ray.At(tMax), uv == HitUv::kFill);
             hit.position = surface.position;
             hit.geometricNormal = surface.normal;
             hit.shadingNormal = surface.normal;
@@ -498,7 +499,8 @@ bool Geometry::Intersect(const Ray& ray, SurfaceHit& hit) const {
             g.FillTriangleHit(index, nearestTriangle, ray, hit);
             break;
         case Kind::kCone: {
-            const ConeSurface surface = ConeSurfaceAt(g.cones[index], ray.At(tMax));
+            const ConeSurface surface =
+                ConeSurfaceAt(g.cones[index], ray.At(tMax), uv == HitUv::kFill);
             hit.position = surface.position;
             hit.geometricNormal = surface.normal;
             hit.shadingNormal = surface.normal;

@@ -58,8 +58,10 @@ public:
 
     void Build();
 
-    // The nearest hit with t in (0, ray.tMax); false if none.
-    bool Intersect(const Ray& ray, SurfaceHit& hit) const;
+    // The nearest hit with t in (0, ray.tMax); false if none. With HitUv::kSkip the uv is
+    // left 0: only textured materials read it, and a sphere's or cone's costs an atan2.
+    enum class HitUv { kFill, kSkip };
+    bool Intersect(const Ray& ray, SurfaceHit& hit, HitUv uv = HitUv::kFill) const;
     // The same nearest hit's t and SurfaceHit::primitive only, without the surface (position,
     // normals, uv) that Intersect derives from it: for measuring the ray kernel on its own.
     bool IntersectPrimitive(const Ray& ray, float& t, uint32_t& primitive) const;

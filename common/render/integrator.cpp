@@ -37,6 +37,10 @@ Integrator::Integrator(const World& world, const RenderSettings& settings)
       settings_(settings),
       camera_(world.camera, settings.width, settings.height),
       maxDepth_(settings.maxDepth),
+      hitUv_(std::any_of(world.materials.begin(), world.materials.end(),
+                         [](const MaterialData& m) { return m.texture >= 0; })
+                 ? Geometry::HitUv::kFill
+                 : Geometry::HitUv::kSkip),
       occluders_(world.lights.size() * size_t(std::max(settings.maxDepth, 0) + 1),
                  Geometry::kNoOccluder) {}
 
@@ -58,7 +62,7 @@ Color Integrator::SampleRadiance(int px, int py, int sampleIndex, RayCounts& ray
 Color Integrator::Trace(const Ray& ray, int depth, Color weight, uint64_t path,
                         const StratifiedSampler& sampler, RayCounts& rays) const {
     SurfaceHit hit;
-    if (!world_.geometry.Intersect(ray, hit)) return world_.background;
+    if (!world_.geometry.Intersect(ray, hit, hitUv_)) return world_.background;
     return Shade(ray, hit, depth, weight, path, sampler, rays);
 }
 
@@ -74,8 +78,8 @@ Color Integrator::Transmittance(const Vec3& origin, const Vec3& direction, float
     Color transmittance(1.0f);
     constexpr int kMaxCrossings = 64;
     for (int crossing = 0; crossing < kMaxCrossings; ++crossing) {
-        SurfaceHit hit;
-        if (!world_.geometry.Intersect(ray, hit)) return transmittance;
+        SurfaceHit hit;  // only its material and surface; transparency is never textured
+        if (!world_.geometry.Intersect(ray, hit, Geometry::HitUv::kSkip)) return transmittance;
         const MaterialData& m = world_.materials[hit.material];
         transmittance *= m.transparency;
         if (MaxComponent(transmittance) <= 0.0f) return Color(0.0f);

@@ -40,6 +40,8 @@ private:
     RenderSettings settings_;
     Camera camera_;
     int maxDepth_;
+    // Whether hits need texture coordinates: only if some material has a texture.
+    Geometry::HitUv hitUv_;
     // What last blocked each light's shadow rays at each depth, tried first by the next one
     // (neighbouring samples are mostly blocked by the same primitive). Only the time to the
     // answer depends on it, so the order tiles and samples come in cannot change an image.

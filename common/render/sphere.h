@@ -59,13 +59,16 @@ struct SphereSurface {
 
 // The surface at a computed hit point, re-projected onto the sphere (c + r * normalize(p - c)),
 // which removes most of the error o + t d accumulated along the ray. uv: u is the longitude
-// atan2(z, x) / 2pi in [0, 1), v the polar angle from +y over pi in [0, 1] (0 at the top).
-inline SphereSurface SphereSurfaceAt(const SphereShape& s, const Vec3& pHit) {
+// atan2(z, x) / 2pi in [0, 1), v the polar angle from +y over pi in [0, 1] (0 at the top);
+// without `withUv` it is left 0, which saves an atan2 and an acos where no texture reads it.
+inline SphereSurface SphereSurfaceAt(const SphereShape& s, const Vec3& pHit,
+                                     bool withUv = true) {
     constexpr float kInvPi = 0.318309886183790671538f;
     constexpr float kInv2Pi = 0.159154943091895335769f;
     Vec3 n = pHit - s.center;
     const float length = glm::length(n);
     n = length > 0.0f ? n / length : Vec3(0, 1, 0);
+    if (!withUv) return {s.center + s.radius * n, n, Vec2(0.0f)};
     float u = std::atan2(n.z, n.x) * kInv2Pi;
     if (u < 0.0f) u += 1.0f;
     if (u >= 1.0f) u = 0.0f;  // -tiny + 1 rounds up to 1
