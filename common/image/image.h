@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/geometry/vec.h"
+#include "common/image/transfer.h"
 #include "common/util/status.h"
 
 namespace rayfarm::image {
@@ -19,9 +20,6 @@ struct Image {
     const Color& at(int x, int y) const { return pixels[size_t(y) * width + x]; }
 };
 
-// How linear values become 8- or 16-bit integers in low-dynamic-range files.
-enum class Transfer { kSrgb, kLinear };
-
 struct WriteOptions {
     Transfer transfer = Transfer::kSrgb;          // ignored for float formats (.exr, .hdr)
     std::map<std::string, std::string> metadata;  // stored as string attributes
@@ -29,7 +27,8 @@ struct WriteOptions {
 
 // Writes `image` in the format named by the extension of `path` (.png .jpg .tif .exr .hdr …).
 // Float formats keep linear floats; integer formats clamp to [0, 1] then apply the transfer.
-// Errors name the file; a partially written file is removed.
+// Errors name the file; a partially written file is removed. PNG is written here with libpng
+// (png_writer.h), every other format through the OpenImageIO module.
 Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options);
 
 // Reads any format OpenImageIO knows into linear float RGB (grey is replicated, alpha

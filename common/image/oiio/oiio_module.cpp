@@ -7,10 +7,8 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -22,14 +20,14 @@
 #include <system_error>
 #include <vector>
 
+#include "common/image/encode.h"
 #include "common/image/srgb.h"
+#include "common/image/temporary_path.h"
+#include "common/image/transfer.h"
 #include "common/util/status.h"
 
 namespace rayfarm::image {
 namespace {
-
-// The transfer curve of WriteOptions, as it crosses the C interface.
-enum class Transfer { kSrgb, kLinear };
 
 namespace fs = std::filesystem;
 
@@ -53,24 +51,6 @@ Storage WriteStorageFor(const std::string& formatName, const std::string& ext) {
     if (formatName == "openexr" || formatName == "hdr" || ext == ".pfm") return Storage::kFloat;
     if (formatName == "tiff") return Storage::kUint16;
     return Storage::kUint8;
-}
-
-// Clamps to [0, 1] (NaN becomes 0) and applies the transfer curve.
-float EncodeUnit(float linear, Transfer transfer) {
-    const float v = std::isnan(linear) ? 0.0f : std::clamp(linear, 0.0f, 1.0f);
-    return transfer == Transfer::kSrgb ? LinearToSrgb(v) : v;
-}
-
-// A name for the file while it is being written: in the same folder (so that the rename is
-// atomic and never crosses file systems), hidden, unique per process and call, and ending in
-// the same extension in case a format plugin looks at it.
-std::string TemporaryPathFor(const std::string& path) {
-    static std::atomic<unsigned long> counter{0};
-    const fs::path target(path);
-    const std::string name = "." + target.filename().string() + ".tmp-" +
-                             std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-                             target.extension().string();
-    return (target.parent_path() / name).string();
 }
 
 void RemoveQuietly(const std::string& path) {
@@ -115,9 +95,7 @@ Status WriteUnchecked(const WriteRequest& request) {
             type = OIIO::TypeDesc::UINT8;
             bytes8.resize(values);
             for (size_t i = 0; i < values; ++i) {
-                // Adding 0.5 then truncating rounds to nearest; the value is >= 0.
-                const float e = EncodeUnit(rgb[i], request.transfer);
-                bytes8[i] = static_cast<uint8_t>(e * 255.0f + 0.5f);
+                bytes8[i] = EncodeUint8(rgb[i], request.transfer);
             }
             data = bytes8.data();
             break;
@@ -125,8 +103,7 @@ Status WriteUnchecked(const WriteRequest& request) {
             type = OIIO::TypeDesc::UINT16;
             words16.resize(values);
             for (size_t i = 0; i < values; ++i) {
-                const float e = EncodeUnit(rgb[i], request.transfer);
-                words16[i] = static_cast<uint16_t>(e * 65535.0f + 0.5f);
+                words16[i] = EncodeUint16(rgb[i], request.transfer);
             }
             data = words16.data();
             break;
