@@ -9,6 +9,7 @@ packages=(
     libprotobuf-dev protobuf-compiler      # farm messages
     libglm-dev                             # vector maths
     libopenimageio-dev openimageio-tools   # image read/write, textures; idiff for checks
+    libpng-dev                             # PNG output without loading OpenImageIO
     libgtest-dev libgmock-dev              # unit and integration tests
     libbenchmark-dev                       # bench/
     libcli11-dev                           # argument parsing

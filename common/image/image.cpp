@@ -1,4 +1,5 @@
-// Image files, through the OpenImageIO module that is loaded on the first call that needs it.
+// Image files, through the OpenImageIO module that is loaded on the first call that needs it;
+// PNG output alone is written with libpng (png_writer.h) and never loads the module.
 // OpenImageIO 2.4 links ~260 shared libraries; resolving their ~157k symbols took 0.2 s of
 // every process start (72% of `rayfarm --help`, measured with perf), paid even by a worker
 // whose scene has no texture. The checks that need no image library stay here, so that bad
@@ -15,6 +16,7 @@
 #include <type_traits>
 
 #include "common/image/image_module.h"
+#include "common/image/png_writer.h"
 
 namespace rayfarm::image {
 namespace {
@@ -110,6 +112,8 @@ Status WriteChecked(const std::string& path, const Image& image, const WriteOpti
     if (!folder.empty() && !fs::is_directory(folder, ec)) {
         return Status::Error(prefix + "the folder " + folder.string() + " does not exist");
     }
+    // The most common output needs no OpenImageIO: a render that writes a PNG never loads it.
+    if (IsPngPath(path)) return WritePng(path, image, options);
     Expected<const RayfarmImageApi*> module = ModuleFor(prefix);
     if (!module) return module.status();
 

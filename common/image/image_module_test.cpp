@@ -78,7 +78,7 @@ TEST(ImageModuleDeathTest, ABadOverrideTurnsEveryCallIntoAnErrorNamingTheModule)
         Image pixel;
         pixel.width = pixel.height = 1;
         pixel.pixels.assign(1, Color(0.5f));
-        const std::string out = (fs::temp_directory_path() / "rayfarm-never-written.png").string();
+        const std::string out = (fs::temp_directory_path() / "rayfarm-never-written.tif").string();
         Status write = WriteImage(out, pixel, {});
         for (const Status& s : {read.status(), decoded.status(), metadata.status(), write}) {
             const bool namesTarget = Contains(s.message(), image) || Contains(s.message(), out);
@@ -87,6 +87,13 @@ TEST(ImageModuleDeathTest, ABadOverrideTurnsEveryCallIntoAnErrorNamingTheModule)
                 std::exit(1);
             }
         }
+        // PNG output needs no module (png_writer.h).
+        const std::string png = (fs::temp_directory_path() /
+                                 ("rayfarm-no-module-" + std::to_string(::getpid()) + ".png"))
+                                    .string();
+        const Status pngWrite = WriteImage(png, pixel, {});
+        std::remove(png.c_str());
+        if (!pngWrite.ok()) std::exit(4);
         // Input checks need no module: an inconsistent image is refused for what it is.
         pixel.pixels.clear();
         const Status bad = WriteImage(out, pixel, {});
