@@ -113,6 +113,8 @@ struct Geometry::Impl {
     std::vector<SphereBlock> sphereBlocks;
     std::vector<PrimitiveRecord> records;
     size_t boundedInBvh = 0;
+    bool hasTriangles = false;  // in the tree
+    bool hasSpheres = false;
     bool built = false;
     double buildSeconds = 0;
 
@@ -208,6 +210,8 @@ void Geometry::Build() {
     tags.reserve(g.TotalBounded());
     const auto add = [&](const Bounds3& b, Kind kind, uint32_t index) {
         if (!IsFinite(b) || b.Empty()) return;
+        g.hasTriangles = g.hasTriangles || kind == Kind::kTriangle;
+        g.hasSpheres = g.hasSpheres || kind == Kind::kSphere;
         bounds.push_back(b);
         tags.push_back(Tag(kind, index));
     };
@@ -360,8 +364,12 @@ struct Geometry::Impl::Nearest {
 };
 
 void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
-    const TriangleRay4 triangleRay(ray);
-    const SphereRay4 sphereRay(ray);
+    // Each intersector's per-ray values, only if the tree holds its kind (three divisions
+    // each): a scene pays for the shapes it has.
+    TriangleRay4 triangleRay;
+    if (hasTriangles) triangleRay = TriangleRay4(ray);
+    SphereRay4 sphereRay;
+    if (hasSpheres) sphereRay = SphereRay4(ray);
     const PrimitiveRecord* recordData = records.data();
     const TriangleBlock* blockData = blocks.data();
     const SphereBlock* sphereData = sphereBlocks.data();
@@ -571,8 +579,10 @@ bool Geometry::Occluded(const Ray& ray, uint32_t& occluder) const {
     // The hint's test is exactly the one its leaf would get, and entering its own box means
     // the traversal reaches that leaf, so a hit here is one the traversal would find too.
     if (occluder != kNoOccluder && g.HintOccludes(ray, occluder)) return true;
-    const TriangleRay4 triangleRay(ray);
-    const SphereRay4 sphereRay(ray);
+    TriangleRay4 triangleRay;
+    if (g.hasTriangles) triangleRay = TriangleRay4(ray);
+    SphereRay4 sphereRay;
+    if (g.hasSpheres) sphereRay = SphereRay4(ray);
     const PrimitiveRecord* records = g.records.data();
     const TriangleBlock* blocks = g.blocks.data();
     const SphereBlock* sphereBlocks = g.sphereBlocks.data();

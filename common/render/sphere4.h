@@ -40,6 +40,7 @@ struct SphereRay4 {
     __m128 a;  // dot(d, d), as IntersectSphere computes it
 #endif
 
+    SphereRay4() = default;  // for a query that meets no sphere
     explicit SphereRay4(const Ray& r) : origin(r.origin), direction(r.direction) {
 #if defined(__SSE2__)
         ox = _mm_set1_ps(origin.x);

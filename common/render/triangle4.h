@@ -40,6 +40,7 @@ struct TriangleRay4 {
     __m128 sx, sy, sz;
 #endif
 
+    TriangleRay4() = default;  // for a query that meets no triangle
     explicit TriangleRay4(const Ray& r) : ray(r) {
 #if defined(__SSE2__)
         const float origin[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
