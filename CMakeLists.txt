@@ -30,6 +30,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(PNG REQUIRED)  # CMake's FindPNG: PNG::PNG with zlib
 find_package(Threads REQUIRED)
 
 # One warning list for every target of ours.

@@ -3,9 +3,7 @@
 # load the ~260 libraries OpenImageIO depends on (see oiio/oiio_module.h).
 rayfarm_add_library(image DEPS rayfarm::util rayfarm::geometry ${CMAKE_DL_LIBS})
 # PNG, the usual output, is written with libpng directly (png_writer.cpp): one small library
-# instead of OpenImageIO's 260 at the end of every render. Found here, where it is used;
-# CMake's own FindPNG gives PNG::PNG (with zlib).
-find_package(PNG REQUIRED)
+# instead of OpenImageIO's 260 at the end of every render.
 target_link_libraries(rayfarm_image PRIVATE PNG::PNG)
 add_subdirectory(oiio)
 # Whatever links the image library gets the module built too.
