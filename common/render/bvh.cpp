@@ -143,18 +143,23 @@ private:
         Split best;
         if (!anyAxis) return best;
 
-        // Scratch bins of the builder, reset here rather than built per call: zeroing
-        // 3 x kMaxBins bins for every node was a tenth of the build.
+        // Scratch bins of the builder, each reset when the node first puts an item in it
+        // (bit b of usedBins[axis]), so that a node of a few items neither clears nor scans
+        // all 3 x binCount bins.
+        static_assert(kMaxBins <= 64);
         auto& bins = bins_;
-        for (int axis = 0; axis < 3; ++axis) {
-            for (int b = 0; b < binCount; ++b) bins[axis][b] = Bin{};
-        }
+        uint64_t usedBins[3] = {0, 0, 0};
         for (uint32_t i = begin; i < end; ++i) {
             const BuildItem& item = items_[i];
             const Vec3 c = item.Centroid();
             for (int axis = 0; axis < 3; ++axis) {
                 if (mappings[axis].scale == 0.0f) continue;
-                Bin& bin = bins[axis][mappings[axis].Of(c[axis])];
+                const int b = mappings[axis].Of(c[axis]);
+                Bin& bin = bins[axis][b];
+                if (!((usedBins[axis] >> b) & 1u)) {
+                    usedBins[axis] |= uint64_t(1) << b;
+                    bin = Bin{};
+                }
                 bin.bounds.Extend(Bounds3{item.lower, item.upper});
                 ++bin.count;
             }
@@ -169,10 +174,10 @@ private:
         for (int axis = 0; axis < 3; ++axis) {
             if (mappings[axis].scale == 0.0f) continue;
             const auto& axisBins = bins[axis];
-            std::array<int, kMaxBins> used;
+            std::array<int, kMaxBins> used;  // the non-empty bins, in increasing order
             int usedCount = 0;
-            for (int b = 0; b < binCount; ++b) {
-                if (axisBins[b].count > 0) used[usedCount++] = b;
+            for (uint64_t mask = usedBins[axis]; mask != 0; mask &= mask - 1) {
+                used[usedCount++] = __builtin_ctzll(mask);
             }
             // rightCost[k]: A * N of the used bins k .. usedCount-1.
             std::array<float, kMaxBins> rightCost;
