@@ -3,17 +3,18 @@
 // A bounding volume hierarchy over boxes, built with a binned surface area heuristic and
 // traversed without recursion.
 //
-// Layout: one flat array of 32-byte nodes in depth-first order (after pbrt-v4's
-// LinearBVHNode). An interior node's first child is the node right after it and `offset` holds
-// the index of its second child; a leaf has count > 0 and `offset` is the first of its `count`
-// primitives, which the builder has made contiguous: Build returns which input primitive each
-// leaf position holds, and the caller stores its primitives in that order. `axis` is the axis
-// the node was split on.
+// Build: a binary tree in one flat array of 32-byte nodes in depth-first order (after
+// pbrt-v4's LinearBVHNode). An interior node's first child is the node right after it and
+// `offset` holds the index of its second child; a leaf has count > 0 and `offset` is the first
+// of its `count` primitives, which the builder has made contiguous: Build returns which input
+// primitive each leaf position holds, and the caller stores its primitives in that order.
+// The binary tree is then collapsed into the tree the traversal walks: kBvhWidth children per
+// node (WideBvhNode).
 //
-// Traversal: a fixed-size stack of node indices. At an interior node whose box the ray enters
-// (t in (0, tMax)), the child on the near side along the split axis (decided by the sign of
-// the ray direction on that axis) is visited first and the other pushed, so hits found early
-// shrink tMax and prune the far side. The slab test uses the precomputed inverse direction and
+// Traversal: a fixed-size stack of (node, entry distance). At a node, the ray is tested against
+// all children's boxes at once (SIMD, see TraversalSimd); the children it enters with t in
+// (0, tMax) are visited nearest first (any-hit queries: in slot order), so hits found early
+// shrink tMax and prune the rest. The slab test uses the precomputed inverse direction and
 // widens each far distance by 1 + 2 gamma(3) (Ize, "Robust BVH Ray Traversal", JCGT 2013), so
 // rounding never makes a ray miss a box it touches; NaNs from 0 * inf (a ray in a slab's
 // plane) are dropped by the comparisons. The caller's leaf function tests primitives and may
