@@ -513,10 +513,19 @@ TEST(Geometry, PrimitiveIdsAreSpheresTrianglesConesThenPlanes) {
     EXPECT_GE(stats.buildSeconds, 0.0);
 }
 
-TEST(Geometry, OccludedAgreesWithIntersectOnAMixedScene) {
-    Geometry g;
-    TestRandom random(3);
-    for (int i = 0; i < 20; ++i) g.AddSphere(random.InBox(-5, 5), random.Uniform(0.2f, 1), 0);
+// Random spheres (radius in [minRadius, maxRadius)), ten cones and triangles (vertices within
+// triangleSize of their centre) in [-5, 5]^3: a scene of every bounded kind.
+struct MixedShapes {
+    int spheres;
+    float minRadius, maxRadius;
+    uint32_t triangles;
+    float triangleSize;
+};
+
+void AddMixedShapes(Geometry& g, TestRandom& random, const MixedShapes& shapes) {
+    for (int i = 0; i < shapes.spheres; ++i) {
+        g.AddSphere(random.InBox(-5, 5), random.Uniform(shapes.minRadius, shapes.maxRadius), 0);
+    }
     for (int i = 0; i < 10; ++i) {
         const Vec3 base = random.InBox(-5, 5);
         g.AddCone(base, random.Uniform(0, 1), base + random.UnitVector() * 2.0f,
@@ -524,12 +533,20 @@ TEST(Geometry, OccludedAgreesWithIntersectOnAMixedScene) {
     }
     std::vector<Vec3> positions;
     std::vector<uint32_t> indices;
-    for (uint32_t i = 0; i < 60; ++i) {
+    for (uint32_t i = 0; i < shapes.triangles; ++i) {
         const Vec3 c = random.InBox(-5, 5);
-        for (int k = 0; k < 3; ++k) positions.push_back(c + random.UnitVector());
+        for (int k = 0; k < 3; ++k) {
+            positions.push_back(c + shapes.triangleSize * random.UnitVector());
+        }
         indices.insert(indices.end(), {3 * i, 3 * i + 1, 3 * i + 2});
     }
     g.AddMesh(positions, {}, {}, indices, 0);
+}
+
+TEST(Geometry, OccludedAgreesWithIntersectOnAMixedScene) {
+    Geometry g;
+    TestRandom random(3);
+    AddMixedShapes(g, random, {20, 0.2f, 1.0f, 60, 1.0f});
     g.AddPlane({0, -6, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0);
     g.Build();
     int hits = 0;
@@ -557,20 +574,7 @@ TEST(Geometry, OccludedAgreesWithIntersectOnAMixedScene) {
 TEST(Geometry, OccludedWithAHintGivesTheSameAnswer) {
     Geometry g;
     TestRandom random(8);
-    for (int i = 0; i < 200; ++i) g.AddSphere(random.InBox(-5, 5), random.Uniform(0.1f, 0.6f), 0);
-    for (int i = 0; i < 10; ++i) {
-        const Vec3 base = random.InBox(-5, 5);
-        g.AddCone(base, random.Uniform(0, 1), base + random.UnitVector() * 2.0f,
-                  random.Uniform(0, 1), 0);
-    }
-    std::vector<Vec3> positions;
-    std::vector<uint32_t> indices;
-    for (uint32_t i = 0; i < 300; ++i) {
-        const Vec3 c = random.InBox(-5, 5);
-        for (int k = 0; k < 3; ++k) positions.push_back(c + 0.7f * random.UnitVector());
-        indices.insert(indices.end(), {3 * i, 3 * i + 1, 3 * i + 2});
-    }
-    g.AddMesh(positions, {}, {}, indices, 0);
+    AddMixedShapes(g, random, {200, 0.1f, 0.6f, 300, 0.7f});
     g.Build();
     const Vec3 light(0.5f, 9.0f, -0.5f);
     uint32_t cache = Geometry::kNoOccluder;
