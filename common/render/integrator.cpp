@@ -46,7 +46,13 @@ Integrator::Integrator(const World& world, const RenderSettings& settings)
 
 Color Integrator::SampleRadiance(int px, int py, int sampleIndex, RayCounts& rays) const {
     const int n = settings_.samplesPerAxis;
-    const StratifiedSampler sampler(settings_.seed, px, py, sampleIndex, n);
+    // A pixel's samples come one after another: its hash is made once for all of them.
+    if (px != hashedPixelX_ || py != hashedPixelY_) {
+        hashedPixelX_ = px;
+        hashedPixelY_ = py;
+        pixelHash_ = util::PixelHash(settings_.seed, uint32_t(px), uint32_t(py));
+    }
+    const StratifiedSampler sampler(pixelHash_, sampleIndex, n);
     const Vec2 jitter = sampler.PixelJitter();
     const float cell = 1.0f / float(n);
     const float filmX = float(px) + (float(sampleIndex % n) + jitter.x) * cell;

@@ -46,6 +46,9 @@ private:
     // (neighbouring samples are mostly blocked by the same primitive). Only the time to the
     // answer depends on it, so the order tiles and samples come in cannot change an image.
     mutable std::vector<uint32_t> occluders_;
+    // util::PixelHash of the pixel whose samples are being traced.
+    mutable int hashedPixelX_ = -1, hashedPixelY_ = -1;
+    mutable uint64_t pixelHash_ = 0;
 };
 
 }  // namespace rayfarm::render

@@ -17,12 +17,18 @@ namespace rayfarm::render {
 class StratifiedSampler {
 public:
     StratifiedSampler(uint64_t seed, int px, int py, int sampleIndex, int samplesPerAxis)
-        : key_{seed, uint32_t(px), uint32_t(py), uint32_t(sampleIndex)},
+        : StratifiedSampler(util::PixelHash(seed, uint32_t(px), uint32_t(py)), sampleIndex,
+                            samplesPerAxis) {}
+    // The same from the pixel's util::PixelHash, for a caller that keeps it across samples.
+    StratifiedSampler(uint64_t pixelHash, int sampleIndex, int samplesPerAxis)
+        : pixelHash_(pixelHash),
+          sample_(uint32_t(sampleIndex)),
           samplesPerAxis_(uint32_t(samplesPerAxis)) {}
 
     // The jitter of the camera sample inside its own sub-pixel cell, in [0, 1)^2.
     Vec2 PixelJitter() const {
-        util::Uniform2 u = util::ToUniform2(util::HashKey(key_, kPixelJitterDecision, 0));
+        util::Uniform2 u =
+            util::ToUniform2(util::HashKeyOfPixel(pixelHash_, sample_, kPixelJitterDecision, 0));
         return {u.u, u.v};
     }
 
@@ -31,15 +37,14 @@ public:
     // jittered grid of samplesPerAxis x (samplesPerAxis * subCount) cells.
     Vec2 Get2D(uint64_t decision, int subIndex = 0, int subCount = 1) const {
         const uint32_t strata = samplesPerAxis_ * samplesPerAxis_ * uint32_t(subCount);
-        // The permutation is shared by all samples of the pixel: hash without the sample.
-        util::SampleKey pixelKey = key_;
-        pixelKey.sample = 0;
-        const uint64_t shuffle = util::HashKey(pixelKey, decision, kPermutationTag);
+        // The permutation is shared by all samples of the pixel: hashed as sample 0.
+        const uint64_t shuffle = util::HashKeyOfPixel(pixelHash_, 0, decision, kPermutationTag);
         const uint32_t stratum =
-            util::PermuteIndex(key_.sample * uint32_t(subCount) + uint32_t(subIndex), strata, shuffle);
+            util::PermuteIndex(sample_ * uint32_t(subCount) + uint32_t(subIndex), strata, shuffle);
         const uint32_t columns = samplesPerAxis_;
         const uint32_t rows = strata / columns;
-        util::Uniform2 u = util::ToUniform2(util::HashKey(key_, decision, uint64_t(subIndex) + 1));
+        util::Uniform2 u = util::ToUniform2(
+            util::HashKeyOfPixel(pixelHash_, sample_, decision, uint64_t(subIndex) + 1));
         // Rounding can carry (k + 0.99999994) / n up to exactly 1; keep the half-open range.
         return {std::min((float(stratum % columns) + u.u) / float(columns), kOneMinusEpsilon),
                 std::min((float(stratum / columns) + u.v) / float(rows), kOneMinusEpsilon)};
@@ -49,7 +54,8 @@ private:
     static constexpr uint64_t kPixelJitterDecision = 0x70697865ULL;  // "pixe"
     static constexpr uint64_t kPermutationTag = 0xffffffffULL;
     static constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;
-    util::SampleKey key_;
+    uint64_t pixelHash_;
+    uint32_t sample_;
     uint32_t samplesPerAxis_;
 };
 

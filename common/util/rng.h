@@ -38,12 +38,20 @@ struct SampleKey {
     uint32_t sample;  // index of the sub-pixel cell, 0 .. N*N-1
 };
 
+// The part of HashKey that depends on the seed and the pixel only: a caller that hashes many
+// keys of one pixel (every sample and decision of it) makes it once.
+constexpr uint64_t PixelHash(uint64_t seed, uint32_t pixelX, uint32_t pixelY) {
+    return HashCombine(Mix64(seed ^ 0x5851f42d4c957f2dULL), (uint64_t(pixelY) << 32) | pixelX);
+}
+
+constexpr uint64_t HashKeyOfPixel(uint64_t pixelHash, uint32_t sample, uint64_t dimension,
+                                  uint64_t index) {
+    return HashCombine(HashCombine(HashCombine(pixelHash, sample), dimension), index);
+}
+
 constexpr uint64_t HashKey(const SampleKey& key, uint64_t dimension, uint64_t index) {
-    uint64_t h = Mix64(key.seed ^ 0x5851f42d4c957f2dULL);
-    h = HashCombine(h, (uint64_t(key.pixelY) << 32) | key.pixelX);
-    h = HashCombine(h, key.sample);
-    h = HashCombine(h, dimension);
-    return HashCombine(h, index);
+    return HashKeyOfPixel(PixelHash(key.seed, key.pixelX, key.pixelY), key.sample, dimension,
+                          index);
 }
 
 // A float uniformly in [0, 1) from the top 24 bits of a hash.
