@@ -1,7 +1,7 @@
 #pragma once
 
-// Up to four spheres of one BVH leaf side by side, intersected four at a time with the very
-// arithmetic of IntersectSphere (sphere.h).
+// Four spheres of a BVH leaf side by side (a leaf of up to eight has one or two blocks),
+// intersected four at a time with the very arithmetic of IntersectSphere (sphere.h).
 //
 // Exactness: every lane computes the scalar test's IEEE operations in its order (sub, mul, add,
 // div and sqrt are correctly rounded in SSE as in scalar code; copysign and negation are sign

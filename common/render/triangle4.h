@@ -1,7 +1,8 @@
 #pragma once
 
-// Up to four triangles of one BVH leaf stored side by side (structure of arrays, as Embree's
-// Triangle4), tested four at a time with the watertight test of triangle.h.
+// Four triangles of a BVH leaf stored side by side (structure of arrays, as Embree's
+// Triangle4; a leaf of up to eight triangles has one or two blocks), tested four at a time
+// with the watertight test of triangle.h.
 //
 // Exactness: the 4-wide code computes, lane by lane, the same IEEE operations in the same order
 // as IntersectTriangle (sub, mul, add and div are correctly rounded in SSE as in scalar code;
