@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include <emmintrin.h>
+
 #include "common/util/check.h"
 
 namespace rayfarm::render {
@@ -22,8 +24,41 @@ struct BuildItem {
 
 constexpr int kMaxBins = 64;
 
+// Four-float views of a BuildItem's corners, loaded without reading past it: `lower` with the
+// corner in lanes 0-2 (lane 3 is the index's bits), `upper` in lanes 1-3 (lane 0 the index's).
+// The odd lane is computed on and never read. Min and max take their operands in the order
+// that gives glm::min / glm::max's results bit for bit (glm::min(x, y) is y < x ? y : x, which
+// is minps(y, x)), signed zeros included, so the tree is the one scalar code builds.
+// The index lane is cleared: as a float its bits are mostly a denormal, and arithmetic on
+// denormals takes a slow microcode path (it made the build 1.8x slower).
+__m128 LowerLanes(const BuildItem& item) {
+    const __m128 keep = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+    return _mm_and_ps(_mm_loadu_ps(&item.lower.x), keep);
+}
+__m128 UpperLanes(const BuildItem& item) {
+    const __m128 keep = _mm_castsi128_ps(_mm_setr_epi32(0, -1, -1, -1));
+    return _mm_and_ps(_mm_loadu_ps(reinterpret_cast<const float*>(&item.index)), keep);
+}
+
+// A box accumulated in those lane layouts.
+struct alignas(16) LaneBox {
+    __m128 lower = _mm_set1_ps(kInfinity);   // lanes 0-2
+    __m128 upper = _mm_set1_ps(-kInfinity);  // lanes 1-3
+
+    void Extend(__m128 itemLower, __m128 itemUpper) {
+        lower = _mm_min_ps(itemLower, lower);
+        upper = _mm_max_ps(itemUpper, upper);
+    }
+    Bounds3 ToBounds() const {
+        alignas(16) float lo[4], hi[4];
+        _mm_store_ps(lo, lower);
+        _mm_store_ps(hi, upper);
+        return {Vec3(lo[0], lo[1], lo[2]), Vec3(hi[1], hi[2], hi[3])};
+    }
+};
+
 struct Bin {
-    Bounds3 bounds;
+    LaneBox bounds;
     uint32_t count = 0;
 };
 
@@ -51,11 +86,19 @@ public:
         const uint32_t nodeIndex = uint32_t(nodes_.size());
         nodes_.emplace_back();
 
-        Bounds3 bounds, centroidBounds;
+        LaneBox box, centroidBox;
+        const __m128 half = _mm_set1_ps(0.5f);
         for (uint32_t i = begin; i < end; ++i) {
-            bounds.Extend(Bounds3{items_[i].lower, items_[i].upper});
-            centroidBounds.Extend(items_[i].Centroid());
+            const __m128 lower = LowerLanes(items_[i]);
+            const __m128 upper = UpperLanes(items_[i]);
+            box.Extend(lower, upper);
+            // Centroid(): 0.5 * (lower + upper), with the upper corner moved to lanes 0-2.
+            const __m128 centroid =
+                _mm_mul_ps(half, _mm_add_ps(lower, _mm_shuffle_ps(upper, upper, 0x39)));
+            centroidBox.Extend(centroid, _mm_shuffle_ps(centroid, centroid, 0x93));
         }
+        const Bounds3 bounds = box.ToBounds();
+        const Bounds3 centroidBounds = centroidBox.ToBounds();
         nodes_[nodeIndex].lower = bounds.lower;
         nodes_[nodeIndex].upper = bounds.upper;
 
@@ -160,7 +203,7 @@ private:
                     usedBins[axis] |= uint64_t(1) << b;
                     bin = Bin{};
                 }
-                bin.bounds.Extend(Bounds3{item.lower, item.upper});
+                bin.bounds.Extend(LowerLanes(item), UpperLanes(item));
                 ++bin.count;
             }
         }
@@ -184,14 +227,14 @@ private:
             Bounds3 right;
             uint32_t count = 0;
             for (int k = usedCount - 1; k >= 1; --k) {
-                right.Extend(axisBins[used[k]].bounds);
+                right.Extend(axisBins[used[k]].bounds.ToBounds());
                 count += axisBins[used[k]].count;
                 rightCost[k] = right.SurfaceArea() * float(count);
             }
             Bounds3 left;
             count = 0;
             for (int k = 1; k < usedCount; ++k) {
-                left.Extend(axisBins[used[k - 1]].bounds);
+                left.Extend(axisBins[used[k - 1]].bounds.ToBounds());
                 count += axisBins[used[k - 1]].count;
                 const float cost = options_.traversalCost +
                                    (left.SurfaceArea() * float(count) + rightCost[k]) / area;
