@@ -8,6 +8,9 @@ namespace rayfarm::render {
 bool CpuHasAvx() {
 #if defined(__x86_64__) || defined(__i386__)
     // libgcc's check includes the OS's support for the AVX state (XGETBV), not only CPUID.
+    // The explicit init makes it valid even if called from a static initializer, before
+    // libgcc's own constructor has run.
+    __builtin_cpu_init();
     return __builtin_cpu_supports("avx");
 #else
     return false;
