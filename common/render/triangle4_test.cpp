@@ -90,9 +90,13 @@ TEST(Triangle4, FindsWhatTheScalarLoopFinds) {
 }
 
 // A lane the 4-wide values reject must be one the scalar test rejects, for any tMax: a block
-// test may skip it. Dropping the zero-edge lanes would fail FindsWhatTheScalarLoopFinds.
-TEST(Triangle4, CandidatesIncludeEveryScalarHit) {
+// test may skip it. Dropping the zero-edge lanes would fail FindsWhatTheScalarLoopFinds. And
+// the evaluation does filter: off any vertex or edge, it keeps a lane the scalar test misses
+// only when the final division rounds onto a bound, which random rays all but never meet
+// (keeping every lane would still be exact, only slower, so this is what catches that).
+TEST(Triangle4, CandidatesIncludeEveryScalarHitAndLittleElse) {
     TestRandom random(9);
+    int hits = 0, keptMisses = 0;
     for (int round = 0; round < 5000; ++round) {
         TriangleBlock block{};
         for (int lane = 0; lane < 4; ++lane) {
@@ -106,12 +110,18 @@ TEST(Triangle4, CandidatesIncludeEveryScalarHit) {
         const uint32_t kept = EvaluateTriangleBlock(blockRay, block, 4, tMax, values);
         for (int lane = 0; lane < 4; ++lane) {
             TriangleHit hit;
+            const bool keep = (kept >> lane) & 1u;
             if (IntersectTriangle(blockRay.ray, block.Vertex(0, lane), block.Vertex(1, lane),
                                   block.Vertex(2, lane), tMax, hit)) {
-                ASSERT_TRUE((kept >> lane) & 1u) << "round " << round << " lane " << lane;
+                ++hits;
+                ASSERT_TRUE(keep) << "round " << round << " lane " << lane;
+            } else if (keep) {
+                ++keptMisses;
             }
         }
     }
+    EXPECT_GT(hits, 100);
+    EXPECT_LT(keptMisses, 10);
 }
 
 }  // namespace
