@@ -125,6 +125,12 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
             point ? 1.0f : std::sqrt(std::max(0.0f, 1.0f - (light.radius * light.radius) /
                                                                (distance * distance)));
         const Frame frame = Frame::FromAxis(axis);
+        // The shadow cache pays where neighbouring samples' shadow rays meet the same
+        // blocker: towards one point. Towards points spread over a sphere they seldom do, and
+        // a failed hint costs more than a hit saves (scenes/trade/soft_shadows.sdl: 5% slower with it).
+        uint32_t noHint = Geometry::kNoOccluder;
+        uint32_t& occluder =
+            point ? occluders_[size_t(depth) * world_.lights.size() + li] : noHint;
         Color lightDiffuse(0.0f), lightSpecular(0.0f);
         for (int k = 0; k < count; ++k) {
             Vec3 l = axis;
@@ -147,7 +153,7 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
             if (cosine <= 0.0f) continue;
             const Color visible =
                 Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l, lightDistance,
-                              occluders_[size_t(depth) * world_.lights.size() + li], rays);
+                              occluder, rays);
             if (MaxComponent(visible) <= 0.0f) continue;
             lightDiffuse += visible * cosine;
             if (hasSpecular) {

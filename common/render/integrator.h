@@ -42,8 +42,8 @@ private:
     int maxDepth_;
     // Whether hits need texture coordinates: only if some material has a texture.
     Geometry::HitUv hitUv_;
-    // What last blocked each light's shadow rays at each depth, tried first by the next one
-    // (neighbouring samples are mostly blocked by the same primitive). Only the time to the
+    // What last blocked each point light's shadow rays at each depth, tried first by the next
+    // one (neighbouring samples are mostly blocked by the same primitive). Only the time to the
     // answer depends on it, so the order tiles and samples come in cannot change an image.
     mutable std::vector<uint32_t> occluders_;
     // util::PixelHash of the pixel whose samples are being traced.
