@@ -113,6 +113,11 @@ struct Geometry::Impl {
     std::vector<SphereBlock> sphereBlocks;
     std::vector<PrimitiveRecord> records;
     size_t boundedInBvh = 0;
+    // Set by MarkSeeThrough. Only if some primitive is see-through, Build fills the masks of
+    // opaque lanes (bit i for lane i) parallel to blocks, sphereBlocks and records.
+    std::vector<bool> seeThrough;
+    bool anySeeThrough = false;
+    std::vector<uint8_t> blockOpaque, sphereBlockOpaque, recordOpaque;
     bool hasTriangles = false;  // in the tree
     bool hasSpheres = false;
     bool built = false;
@@ -143,6 +148,24 @@ struct Geometry::Impl {
 
     void FillTriangleHit(uint32_t triangle, const TriangleHit& th, const Ray& ray,
                          SurfaceHit& hit) const;
+
+    bool SeeThrough(uint32_t material) const {
+        return material < seeThrough.size() && seeThrough[material];
+    }
+    uint32_t MaterialOf(Kind kind, uint32_t index) const {
+        switch (kind) {
+            case Kind::kSphere:
+                return sphereMaterials[index];
+            case Kind::kTriangle:
+                return MeshOf(index).material;
+            case Kind::kCone:
+                break;
+        }
+        return coneMaterials[index];
+    }
+    void FillOpaqueMasks();
+    template <bool kOpaqueOnly>
+    Shadow ShadowOf(const Ray& ray, uint32_t& occluder) const;
 
     static bool EntersOwnBox(const Ray& ray, const Bounds3& box);
     // Whether the bounded primitive `tagged` is hit with t in (0, ray.tMax) and the traversal
@@ -194,6 +217,38 @@ void Geometry::AddCone(const Vec3& base, float baseRadius, const Vec3& apex, flo
     RAYFARM_CHECK(!impl_->built);
     impl_->cones.push_back(MakeCone(base, baseRadius, apex, apexRadius));
     impl_->coneMaterials.push_back(material);
+}
+
+void Geometry::MarkSeeThrough(std::vector<bool> seeThroughByMaterial) {
+    RAYFARM_CHECK(!impl_->built);
+    impl_->seeThrough = std::move(seeThroughByMaterial);
+}
+
+void Geometry::Impl::FillOpaqueMasks() {
+    const auto opaque = [&](Kind kind, uint32_t index) { return !SeeThrough(MaterialOf(kind, index)); };
+    bool any = false;
+    for (uint32_t i = 0; i < planes.size(); ++i) any = any || SeeThrough(planeMaterials[i]);
+    for (uint32_t i = 0; i < spheres.size(); ++i) any = any || !opaque(Kind::kSphere, i);
+    for (const Mesh& mesh : meshes) any = any || SeeThrough(mesh.material);
+    for (uint32_t i = 0; i < cones.size(); ++i) any = any || !opaque(Kind::kCone, i);
+    anySeeThrough = any;
+    if (!any) return;
+    // Padding lanes name primitive 0; the lane count keeps them out of every test.
+    for (const TriangleBlock& block : blocks) {
+        uint8_t bits = 0;
+        for (int lane = 0; lane < 4; ++lane) {
+            if (opaque(Kind::kTriangle, block.triangle[lane])) bits |= uint8_t(1u << lane);
+        }
+        blockOpaque.push_back(bits);
+    }
+    for (const SphereBlock& block : sphereBlocks) {
+        uint8_t bits = 0;
+        for (int lane = 0; lane < 4; ++lane) {
+            if (opaque(Kind::kSphere, block.sphere[lane])) bits |= uint8_t(1u << lane);
+        }
+        sphereBlockOpaque.push_back(bits);
+    }
+    for (const PrimitiveRecord& r : records) recordOpaque.push_back(opaque(r.GetKind(), r.Index()));
 }
 
 void Geometry::Build() {
@@ -319,6 +374,7 @@ void Geometry::Build() {
     g.records.shrink_to_fit();
     g.blocks.shrink_to_fit();
     g.sphereBlocks.shrink_to_fit();
+    g.FillOpaqueMasks();
     g.boundedInBvh = order.size();
     g.built = true;
     g.buildSeconds = stopwatch.Seconds();
@@ -570,29 +626,51 @@ bool Geometry::Impl::HintOccludes(const Ray& ray, uint32_t tagged) const {
 }
 
 bool Geometry::Occluded(const Ray& ray, uint32_t& occluder) const {
+    return ShadowOf(ray, occluder) == Shadow::kBlocked;
+}
+
+Geometry::Shadow Geometry::ShadowOf(const Ray& ray, uint32_t& occluder) const {
     const Impl& g = *impl_;
-    if (!g.built) return g.CheckUnbuiltIsEmpty();
-    for (const PlaneShape& plane : g.planes) {
+    if (!g.built) return g.CheckUnbuiltIsEmpty() ? Shadow::kBlocked : Shadow::kOpen;
+    return g.anySeeThrough ? g.ShadowOf<true>(ray, occluder) : g.ShadowOf<false>(ray, occluder);
+}
+
+// An any-hit query over the opaque primitives. With kOpaqueOnly it also tests the see-through
+// ones it meets, only to note that the ray may cross one: the traversal does not stop for
+// them and keeps tMax, so it reaches every leaf the ray enters and misses none of them.
+template <bool kOpaqueOnly>
+Geometry::Shadow Geometry::Impl::ShadowOf(const Ray& ray, uint32_t& occluder) const {
+    bool seeThroughMet = false;
+    for (uint32_t i = 0; i < planes.size(); ++i) {
         float tHit;
-        if (IntersectPlane(plane, ray.origin, ray.direction, ray.tMax, tHit)) return true;
+        if (IntersectPlane(planes[i], ray.origin, ray.direction, ray.tMax, tHit)) {
+            if (!kOpaqueOnly || !SeeThrough(planeMaterials[i])) return Shadow::kBlocked;
+            seeThroughMet = true;
+        }
     }
     // The hint's test is exactly the one its leaf would get, and entering its own box means
     // the traversal reaches that leaf, so a hit here is one the traversal would find too.
-    if (occluder != kNoOccluder && g.HintOccludes(ray, occluder)) return true;
+    // Only opaque primitives are ever stored as hints.
+    if (occluder != kNoOccluder && HintOccludes(ray, occluder)) return Shadow::kBlocked;
     TriangleRay4 triangleRay;
-    if (g.hasTriangles) triangleRay = TriangleRay4(ray);
+    if (hasTriangles) triangleRay = TriangleRay4(ray);
     SphereRay4 sphereRay;
-    if (g.hasSpheres) sphereRay = SphereRay4(ray);
-    const PrimitiveRecord* records = g.records.data();
-    const TriangleBlock* blocks = g.blocks.data();
-    const SphereBlock* sphereBlocks = g.sphereBlocks.data();
+    if (hasSpheres) sphereRay = SphereRay4(ray);
+    const PrimitiveRecord* recordData = records.data();
+    const TriangleBlock* blockData = blocks.data();
+    const SphereBlock* sphereData = sphereBlocks.data();
     float tMax = ray.tMax;
-    return g.bvh.Traverse<true>(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
+    const bool blocked = bvh.Traverse<true>(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
         if (first & kTriangleBlockFlag) {
-            const TriangleBlock* block = blocks + (first & kReferenceMask);
+            const uint32_t reference = first & kReferenceMask;
+            const TriangleBlock* block = blockData + reference;
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
-                const int lane = OccludingTriangleLane(triangleRay, *block, lanes, t);
+                const uint32_t candidates = kOpaqueOnly ? blockOpaque[reference + j / 4] : 0xfu;
+                uint32_t others;
+                const int lane =
+                    OccludingTriangleLane(triangleRay, *block, lanes, t, candidates, others);
+                seeThroughMet = seeThroughMet || others != 0;
                 if (lane >= 0) {
                     occluder = Tag(Kind::kTriangle, block->triangle[lane]);
                     return true;
@@ -601,10 +679,16 @@ bool Geometry::Occluded(const Ray& ray, uint32_t& occluder) const {
             return false;
         }
         if (first & kSphereBlockFlag) {
-            const SphereBlock* block = sphereBlocks + (first & kReferenceMask);
+            const uint32_t reference = first & kReferenceMask;
+            const SphereBlock* block = sphereData + reference;
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
-                const int lane = OccludingSphereLane(sphereRay, *block, lanes, t);
+                const uint32_t candidates =
+                    kOpaqueOnly ? sphereBlockOpaque[reference + j / 4] : 0xfu;
+                uint32_t others;
+                const int lane =
+                    OccludingSphereLane(sphereRay, *block, lanes, t, candidates, others);
+                seeThroughMet = seeThroughMet || others != 0;
                 if (lane >= 0) {
                     occluder = Tag(Kind::kSphere, block->sphere[lane]);
                     return true;
@@ -613,7 +697,7 @@ bool Geometry::Occluded(const Ray& ray, uint32_t& occluder) const {
             return false;
         }
         for (uint32_t i = first; i < first + count; ++i) {
-            const PrimitiveRecord& r = records[i];
+            const PrimitiveRecord& r = recordData[i];
             float tHit;
             TriangleHit th;
             bool hit = false;
@@ -628,13 +712,17 @@ bool Geometry::Occluded(const Ray& ray, uint32_t& occluder) const {
                     hit = IntersectCone(r.Cone(), ray.origin, ray.direction, t, tHit);
                     break;
             }
-            if (hit) {
+            if (hit && kOpaqueOnly && !recordOpaque[i]) {
+                seeThroughMet = true;
+            } else if (hit) {
                 occluder = r.tagged;
                 return true;
             }
         }
         return false;
     });
+    if (blocked) return Shadow::kBlocked;
+    return seeThroughMet ? Shadow::kSeeThrough : Shadow::kOpen;
 }
 
 Bounds3 Geometry::BoundedExtent() const { return impl_->bvh.RootBounds(); }
@@ -651,7 +739,8 @@ GeometryStats Geometry::Stats() const {
     stats.bvhBytes = g.bvh.WideNodes().size() * sizeof(WideBvhNode) +
                      g.records.size() * sizeof(PrimitiveRecord) +
                      g.blocks.size() * sizeof(TriangleBlock) +
-                     g.sphereBlocks.size() * sizeof(SphereBlock);
+                     g.sphereBlocks.size() * sizeof(SphereBlock) + g.blockOpaque.size() +
+                     g.sphereBlockOpaque.size() + g.recordOpaque.size();
     stats.buildSeconds = g.buildSeconds;
     stats.traversalSimd = TraversalSimdName(g.bvh.Simd());
     return stats;

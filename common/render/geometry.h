@@ -56,6 +56,11 @@ public:
     void AddCone(const Vec3& base, float baseRadius, const Vec3& apex, float apexRadius,
                  uint32_t material);
 
+    // Materials whose surfaces let light through: Occluded counts only the other, opaque,
+    // primitives, and shadow rays look through the see-through ones separately (World's
+    // seeThrough). Call before Build; a material beyond the vector is opaque.
+    void MarkSeeThrough(std::vector<bool> seeThroughByMaterial);
+
     void Build();
 
     // The nearest hit with t in (0, ray.tMax); false if none. With HitUv::kSkip the uv is
@@ -65,7 +70,8 @@ public:
     // The same nearest hit's t and SurfaceHit::primitive only, without the surface (position,
     // normals, uv) that Intersect derives from it: for measuring the ray kernel on its own.
     bool IntersectPrimitive(const Ray& ray, float& t, uint32_t& primitive) const;
-    // Whether anything is hit with t in (0, ray.tMax); stops at the first hit found.
+    // Whether an opaque primitive (any not marked see-through) is hit with t in (0, ray.tMax);
+    // stops at the first hit found.
     bool Occluded(const Ray& ray) const;
     // The same answer, trying first `occluder`: kNoOccluder or what an earlier call stored
     // there. On true it names the primitive found (unchanged if a plane occludes). Rays that
@@ -74,6 +80,11 @@ public:
     // only change how soon the answer comes, never the answer (see HintOccludes).
     static constexpr uint32_t kNoOccluder = 0xffffffffu;
     bool Occluded(const Ray& ray, uint32_t& occluder) const;
+    // Occluded's query, telling apart the rays no opaque primitive blocks: kSeeThrough if a
+    // see-through primitive may lie on the way (the test of every one that does hit said
+    // so), kOpen if none does. The hint works as for Occluded.
+    enum class Shadow { kOpen, kSeeThrough, kBlocked };
+    Shadow ShadowOf(const Ray& ray, uint32_t& occluder) const;
 
     Bounds3 BoundedExtent() const;  // of all bounded primitives
     GeometryStats Stats() const;

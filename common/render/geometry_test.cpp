@@ -606,5 +606,72 @@ TEST(Geometry, OccludedWithAHintGivesTheSameAnswer) {
     EXPECT_GT(sameOccluderAgain, occluded / 10);
 }
 
+// Marked see-through, material 1's primitives no longer occlude: Occluded answers as a
+// Geometry of the opaque ones alone does, over leaves of spheres only, triangles only, mixed
+// kinds and planes alike. ShadowOf tells a ray that no opaque primitive blocks kSeeThrough
+// wherever a see-through one is hit (the shadow walk must see it) and kOpen mostly elsewhere.
+TEST(Geometry, OccludedLooksThroughSeeThroughMaterials) {
+    Geometry marked, unmarked, opaque, seeThrough;
+    TestRandom random(11);
+    const auto own = [&](uint32_t material) -> Geometry& { return material ? seeThrough : opaque; };
+    for (int i = 0; i < 150; ++i) {
+        const Vec3 c = random.InBox(-5, 5);
+        const float r = random.Uniform(0.1f, 0.6f);
+        const uint32_t material = uint32_t(i % 2);
+        for (Geometry* g : {&marked, &unmarked, &own(material)}) g->AddSphere(c, r, material);
+    }
+    for (int i = 0; i < 10; ++i) {
+        const Vec3 base = random.InBox(-5, 5);
+        const float rb = random.Uniform(0, 1), ra = random.Uniform(0, 1);
+        const Vec3 apex = base + random.UnitVector() * 2.0f;
+        const uint32_t material = uint32_t(i % 2);
+        for (Geometry* g : {&marked, &unmarked, &own(material)}) {
+            g->AddCone(base, rb, apex, ra, material);
+        }
+    }
+    for (uint32_t material = 0; material < 2; ++material) {
+        std::vector<Vec3> positions;
+        std::vector<uint32_t> indices;
+        for (uint32_t i = 0; i < 200; ++i) {
+            const Vec3 c = random.InBox(-5, 5);
+            for (int k = 0; k < 3; ++k) positions.push_back(c + 0.7f * random.UnitVector());
+            indices.insert(indices.end(), {3 * i, 3 * i + 1, 3 * i + 2});
+        }
+        for (Geometry* g : {&marked, &unmarked, &own(material)}) {
+            g->AddMesh(positions, {}, {}, indices, material);
+        }
+    }
+    for (Geometry* g : {&marked, &unmarked, &seeThrough}) {
+        g->AddPlane({0, -6, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 1);
+    }
+    marked.MarkSeeThrough({false, true});
+    for (Geometry* g : {&marked, &unmarked, &opaque, &seeThrough}) g->Build();
+
+    int blocked = 0, seenThrough = 0, crossing = 0, flaggedWithoutCrossing = 0;
+    uint32_t cache = Geometry::kNoOccluder;
+    for (int i = 0; i < 20000; ++i) {
+        const float tMax = i % 3 == 0 ? random.Uniform(0.5f, 8) : kInfinity;
+        const Ray ray = MakeRay(random.InBox(-7, 7), random.UnitVector(), tMax);
+        const bool expected = opaque.Occluded(ray);
+        ASSERT_EQ(marked.Occluded(ray), expected) << "ray " << i;
+        const Geometry::Shadow shadow = marked.ShadowOf(ray, cache);
+        ASSERT_EQ(shadow == Geometry::Shadow::kBlocked, expected) << "ray " << i;
+        blocked += expected;
+        seenThrough += unmarked.Occluded(ray) && !expected;
+        if (expected) continue;
+        const bool crosses = seeThrough.Occluded(ray);
+        if (crosses) {
+            ++crossing;
+            ASSERT_EQ(shadow, Geometry::Shadow::kSeeThrough) << "ray " << i;
+        } else {
+            flaggedWithoutCrossing += shadow == Geometry::Shadow::kSeeThrough;
+        }
+    }
+    EXPECT_GT(blocked, 2000);
+    EXPECT_GT(seenThrough, 3000);  // the see-through half did block these before marking
+    EXPECT_EQ(crossing, seenThrough);
+    EXPECT_LT(flaggedWithoutCrossing, crossing / 20);  // the triangle filter lets few through
+}
+
 }  // namespace
 }  // namespace rayfarm::render

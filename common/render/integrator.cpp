@@ -76,16 +76,23 @@ Color Integrator::Transmittance(const Vec3& origin, const Vec3& direction, float
                                 uint32_t& occluder, RayCounts& rays) const {
     Ray ray{origin, direction, distance};
     ++rays.shadow;
-    if (!world_.anyTransparent) {
-        return world_.geometry.Occluded(ray, occluder) ? Color(0.0f) : Color(1.0f);
+    // Any opaque surface on the way blocks the light, whatever lies before it; one any-hit
+    // query answers that, and whether see-through surfaces lie on the way at all.
+    switch (world_.geometry.ShadowOf(ray, occluder)) {
+        case Geometry::Shadow::kBlocked:
+            return Color(0.0f);
+        case Geometry::Shadow::kOpen:
+            return Color(1.0f);
+        case Geometry::Shadow::kSeeThrough:
+            break;
     }
 
-    // Lighter shadows: walk through transparent surfaces, each one filtering the light.
+    // Lighter shadows: walk through the see-through surfaces, each one filtering the light.
     Color transmittance(1.0f);
     constexpr int kMaxCrossings = 64;
     for (int crossing = 0; crossing < kMaxCrossings; ++crossing) {
         SurfaceHit hit;  // only its material and surface; transparency is never textured
-        if (!world_.geometry.Intersect(ray, hit, Geometry::HitUv::kSkip)) return transmittance;
+        if (!world_.seeThrough.Intersect(ray, hit, Geometry::HitUv::kSkip)) return transmittance;
         const MaterialData& m = world_.materials[hit.material];
         transmittance *= m.transparency;
         if (MaxComponent(transmittance) <= 0.0f) return Color(0.0f);

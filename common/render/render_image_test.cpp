@@ -172,8 +172,9 @@ TEST(RenderImage, SeedChangesTheNoiseOnly) {
 
 // A sphere over a floor lit from above. Returns, along a row of the floor crossing the
 // shadow, the fraction of the light that arrives: the image over the same image rendered
-// without the sphere.
-std::vector<float> ShadowProfile(double lightRadius, double transparency, RayCounts* rays) {
+// without the sphere. With `opaqueTwin`, an opaque sphere takes the very place of the first.
+std::vector<float> ShadowProfile(double lightRadius, double transparency, RayCounts* rays,
+                                 bool opaqueTwin = false) {
     auto render = [&](bool withSphere, RayCounts* counts) {
         scene::Scene s = TopDown();
         s.materials.push_back(Diffuse(0.8));
@@ -182,6 +183,7 @@ std::vector<float> ShadowProfile(double lightRadius, double transparency, RayCou
         blocker.ior = 1.0;  // keep the test about shadows, not lensing
         s.materials.push_back(blocker);
         if (withSphere) s.spheres.push_back({Vec3d(0, 0.8, 0), 0.4, 1});
+        if (withSphere && opaqueTwin) s.spheres.push_back({Vec3d(0, 0.8, 0), 0.4, 0});
         s.lights.push_back({Vec3d(0, 3.0, 0), lightRadius, Vec3d(1.0)});
         // Look from the side so the floor under the sphere is visible in front of it.
         s.camera.eye = Vec3d(0, 4, 2.5);
@@ -230,6 +232,13 @@ TEST(RenderImage, ShadowBehindGlassIsLighterThanBehindOpaque) {
     EXPECT_LT(opaque[centre], 0.01f);
     // Two crossings of a surface of transparency 0.7 let 0.49 of the light through.
     EXPECT_NEAR(glass[centre], 0.49f, 0.02f);
+}
+
+// An opaque surface blocks the light whatever see-through surface lies at the same place:
+// a shadow ray that crossed the glass first must not step past its opaque twin.
+TEST(RenderImage, OpaqueSurfaceBlocksLightEvenWhereGlassCoincidesWithIt) {
+    std::vector<float> twins = ShadowProfile(0.0, 0.7, nullptr, true);
+    EXPECT_LT(twins[40], 0.01f);
 }
 
 TEST(RenderImage, DepthZeroIsBlackAndDepthLimitsHold) {

@@ -177,11 +177,16 @@ struct alignas(16) TriangleLanes {
 }
 
 // The first of the first `lanes` lanes hit with t in (0, tMax), or -1: for any-hit queries.
+// Only the lanes set in `candidates` count (bit i for lane i); `others` gets the lanes outside
+// them that the 4-wide filter could not rule out (a superset of those hit).
 [[gnu::always_inline]] inline int OccludingTriangleLane(const TriangleRay4& r,
                                                         const TriangleBlock& block, int lanes,
-                                                        float tMax) {
+                                                        float tMax, uint32_t candidates,
+                                                        uint32_t& others) {
     TriangleLanes values;
     uint32_t mask = EvaluateTriangleBlock(r, block, lanes, tMax, values);
+    others = mask & ~candidates;
+    mask &= candidates;
     while (mask != 0) {
         const int lane = __builtin_ctz(mask);
         mask &= mask - 1;
@@ -194,6 +199,13 @@ struct alignas(16) TriangleLanes {
         if (hitLane) return lane;
     }
     return -1;
+}
+
+[[gnu::always_inline]] inline int OccludingTriangleLane(const TriangleRay4& r,
+                                                        const TriangleBlock& block, int lanes,
+                                                        float tMax) {
+    uint32_t others;
+    return OccludingTriangleLane(r, block, lanes, tMax, 0xfu, others);
 }
 
 }  // namespace rayfarm::render

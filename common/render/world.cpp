@@ -60,10 +60,18 @@ Expected<World> BuildWorld(const scene::Scene& scene, scene::FileSource& files) 
             d.textureScale = Vec2(m.texture->scale);
             d.textureOffset = Vec2(m.texture->offset);
         }
-        world.anyTransparent = world.anyTransparent || d.transmits();
         world.materials.push_back(d);
     }
     if (world.materials.empty()) world.materials.push_back(MaterialData{});
+    std::vector<bool> seeThroughByMaterial;
+    for (const MaterialData& d : world.materials) seeThroughByMaterial.push_back(d.transmits());
+    // Each primitive goes into `geometry`, and a see-through one into `seeThrough` too.
+    bool anySeeThrough = false;
+    const auto seeThrough = [&](uint32_t material) {
+        const bool yes = material < seeThroughByMaterial.size() && seeThroughByMaterial[material];
+        anySeeThrough = anySeeThrough || yes;
+        return yes;
+    };
 
     for (size_t i = 0; i < scene.lights.size(); ++i) {
         const scene::Light& l = scene.lights[i];
@@ -76,12 +84,17 @@ Expected<World> BuildWorld(const scene::Scene& scene, scene::FileSource& files) 
         const Vec3 center = ToRender(s.center, origin);
         RAYFARM_RETURN_IF_ERROR(CheckFinite(Finite(center), Nth("sphere", i)));
         world.geometry.AddSphere(center, float(s.radius), s.material);
+        if (seeThrough(s.material)) world.seeThrough.AddSphere(center, float(s.radius), s.material);
     }
     for (size_t i = 0; i < scene.planes.size(); ++i) {
         const scene::Plane& p = scene.planes[i];
         RAYFARM_RETURN_IF_ERROR(CheckFinite(Finite(ToRender(p.point, origin)), Nth("plane", i)));
         world.geometry.AddPlane(ToRender(p.point, origin), Vec3(p.normal), Vec3(p.uAxis),
                                 Vec3(p.vAxis), p.material);
+        if (seeThrough(p.material)) {
+            world.seeThrough.AddPlane(ToRender(p.point, origin), Vec3(p.normal), Vec3(p.uAxis),
+                                      Vec3(p.vAxis), p.material);
+        }
     }
     for (const scene::Mesh& m : scene.meshes) {
         std::vector<Vec3> positions, normals;
@@ -93,6 +106,9 @@ Expected<World> BuildWorld(const scene::Scene& scene, scene::FileSource& files) 
         RAYFARM_RETURN_IF_ERROR(CheckFinite(finite, "mesh '" + m.name + "'"));
         for (const Vec3d& n : m.normals) normals.push_back(Vec3(n));
         for (const Vec2d& uv : m.uvs) uvs.push_back(Vec2(uv));
+        if (seeThrough(m.material)) {
+            world.seeThrough.AddMesh(positions, normals, uvs, m.indices, m.material);
+        }
         world.geometry.AddMesh(std::move(positions), std::move(normals), std::move(uvs), m.indices,
                                m.material);
     }
@@ -101,8 +117,14 @@ Expected<World> BuildWorld(const scene::Scene& scene, scene::FileSource& files) 
         const Vec3 base = ToRender(c.base, origin), apex = ToRender(c.apex, origin);
         RAYFARM_RETURN_IF_ERROR(CheckFinite(Finite(base) && Finite(apex), Nth("cone", i)));
         world.geometry.AddCone(base, float(c.baseRadius), apex, float(c.apexRadius), c.material);
+        if (seeThrough(c.material)) {
+            world.seeThrough.AddCone(base, float(c.baseRadius), apex, float(c.apexRadius),
+                                     c.material);
+        }
     }
+    world.geometry.MarkSeeThrough(std::move(seeThroughByMaterial));
     world.geometry.Build();
+    if (anySeeThrough) world.seeThrough.Build();
     return world;
 }
 

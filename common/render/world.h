@@ -41,7 +41,10 @@ struct LightData {
 // the origin. Moving the origin to the eye (in double precision, once) keeps float precision
 // where the image needs it, so a scene far from the world origin renders like one near it.
 struct World {
-    Geometry geometry;
+    Geometry geometry;  // everything; its Occluded sees opaque surfaces only
+    // The primitives whose material lets light through, again: shadow rays that no opaque
+    // surface blocks walk through these alone.
+    Geometry seeThrough;
     std::vector<MaterialData> materials;
     std::vector<Texture> textures;
     std::vector<LightData> lights;
@@ -49,7 +52,6 @@ struct World {
     Color ambient{0.0f};
     scene::Camera camera;  // in render space: eye at the origin
     Vec3d renderFromWorldOffset{0.0};  // world position of the render-space origin
-    bool anyTransparent = false;  // shadow rays must look through surfaces
 
     World() = default;
     World(World&&) = default;
