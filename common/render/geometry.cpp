@@ -422,8 +422,14 @@ struct Geometry::Impl::Nearest {
 void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
     // Each intersector's per-ray values, only if the tree holds its kind (three divisions
     // each): a scene pays for the shapes it has.
+    // The triangle test's shear is made at the first leaf with triangles: many rays
+    // (towards the sky, through a fractal's holes) meet none.
     TriangleRay4 triangleRay;
-    if (hasTriangles) triangleRay = TriangleRay4(ray);
+    bool triangleRayMade = false;
+    const auto makeTriangleRay = [&] {
+        if (!triangleRayMade) triangleRay = TriangleRay4(ray);
+        triangleRayMade = true;
+    };
     SphereRay4 sphereRay;
     if (hasSpheres) sphereRay = SphereRay4(ray);
     const PrimitiveRecord* recordData = records.data();
@@ -434,6 +440,7 @@ void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
     TriangleHit nearestTriangle;
     bvh.Traverse(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
         if (first & kTriangleBlockFlag) {
+            makeTriangleRay();
             const TriangleBlock* block = blockData + (first & kReferenceMask);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
@@ -463,6 +470,7 @@ void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
                     }
                     break;
                 case Kind::kTriangle:
+                    makeTriangleRay();
                     if (IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t,
                                           nearestTriangle)) {
                         t = nearestTriangle.t;
@@ -652,8 +660,14 @@ Geometry::Shadow Geometry::Impl::ShadowOf(const Ray& ray, uint32_t& occluder) co
     // the traversal reaches that leaf, so a hit here is one the traversal would find too.
     // Only opaque primitives are ever stored as hints.
     if (occluder != kNoOccluder && HintOccludes(ray, occluder)) return Shadow::kBlocked;
+    // The triangle test's shear is made at the first leaf with triangles: many rays
+    // (towards the sky, through a fractal's holes) meet none.
     TriangleRay4 triangleRay;
-    if (hasTriangles) triangleRay = TriangleRay4(ray);
+    bool triangleRayMade = false;
+    const auto makeTriangleRay = [&] {
+        if (!triangleRayMade) triangleRay = TriangleRay4(ray);
+        triangleRayMade = true;
+    };
     SphereRay4 sphereRay;
     if (hasSpheres) sphereRay = SphereRay4(ray);
     const PrimitiveRecord* recordData = records.data();
@@ -662,6 +676,7 @@ Geometry::Shadow Geometry::Impl::ShadowOf(const Ray& ray, uint32_t& occluder) co
     float tMax = ray.tMax;
     const bool blocked = bvh.Traverse<true>(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
         if (first & kTriangleBlockFlag) {
+            makeTriangleRay();
             const uint32_t reference = first & kReferenceMask;
             const TriangleBlock* block = blockData + reference;
             for (uint32_t j = 0; j < count; j += 4, ++block) {
@@ -706,6 +721,7 @@ Geometry::Shadow Geometry::Impl::ShadowOf(const Ray& ray, uint32_t& occluder) co
                     hit = IntersectSphere(r.Sphere(), ray.origin, ray.direction, t, tHit);
                     break;
                 case Kind::kTriangle:
+                    makeTriangleRay();
                     hit = IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t, th);
                     break;
                 case Kind::kCone:
