@@ -42,27 +42,33 @@ Integrator::Integrator(const World& world, const RenderSettings& settings)
                  ? Geometry::HitUv::kFill
                  : Geometry::HitUv::kSkip),
       occluders_(world.lights.size() * size_t(std::max(settings.maxDepth, 0) + 1),
-                 Geometry::kNoOccluder) {}
+                 Geometry::kNoOccluder),
+      cameraRays_(size_t(settings.samplesPerAxis) * size_t(settings.samplesPerAxis)) {}
 
-Color Integrator::SampleRadiance(int px, int py, int sampleIndex, RayCounts& rays) const {
+void Integrator::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) const {
     const int n = settings_.samplesPerAxis;
-    // A pixel's samples come one after another: its hash is made once for all of them.
-    if (px != hashedPixelX_ || py != hashedPixelY_) {
-        hashedPixelX_ = px;
-        hashedPixelY_ = py;
-        pixelHash_ = util::PixelHash(settings_.seed, uint32_t(px), uint32_t(py));
+    const int count = n * n;
+    if (maxDepth_ < 1) {  // no eye ray at all
+        std::fill(radiance, radiance + count, Color(0.0f));
+        return;
     }
-    const StratifiedSampler sampler(pixelHash_, sampleIndex, n);
-    const Vec2 jitter = sampler.PixelJitter();
+    const uint64_t pixelHash = util::PixelHash(settings_.seed, uint32_t(px), uint32_t(py));
     const float cell = 1.0f / float(n);
-    const float filmX = float(px) + (float(sampleIndex % n) + jitter.x) * cell;
-    const float filmY = float(py) + (float(sampleIndex / n) + jitter.y) * cell;
-    if (maxDepth_ < 1) return Color(0.0f);  // no eye ray at all
-    ++rays.camera;
-    Color radiance = Trace(camera_.GenerateRay(filmX, filmY), 1, Color(1.0f), kCameraPath,
-                           sampler, rays);
-    // A last line of defence: the image must never hold NaN or Inf, whatever the input.
-    return IsFinite(radiance) ? radiance : Color(0.0f);
+    // Every camera ray of the pixel first. They do not depend on each other, so their hashes,
+    // divisions and square roots overlap; made one before each trace, each waited alone.
+    for (int s = 0; s < count; ++s) {
+        const Vec2 jitter = StratifiedSampler(pixelHash, s, n).PixelJitter();
+        const float filmX = float(px) + (float(s % n) + jitter.x) * cell;
+        const float filmY = float(py) + (float(s / n) + jitter.y) * cell;
+        cameraRays_[size_t(s)] = camera_.GenerateRay(filmX, filmY);
+    }
+    for (int s = 0; s < count; ++s) {
+        ++rays.camera;
+        const Color c = Trace(cameraRays_[size_t(s)], 1, Color(1.0f), kCameraPath,
+                              StratifiedSampler(pixelHash, s, n), rays);
+        // A last line of defence: the image must never hold NaN or Inf, whatever the input.
+        radiance[s] = IsFinite(c) ? c : Color(0.0f);
+    }
 }
 
 Color Integrator::Trace(const Ray& ray, int depth, Color weight, uint64_t path,

@@ -21,9 +21,10 @@ class Integrator {
 public:
     Integrator(const World& world, const RenderSettings& settings);
 
-    // The radiance of camera sample `sampleIndex` (its sub-pixel cell, row-major) of pixel
-    // (px, py). A pure function of its arguments and the settings: finite, never NaN.
-    Color SampleRadiance(int px, int py, int sampleIndex, RayCounts& rays) const;
+    // The radiance of each camera sample of pixel (px, py) into radiance[0 .. n*n - 1], in
+    // the order of their sub-pixel cells (row-major). Each is a pure function of the pixel,
+    // the sample and the settings: finite, never NaN.
+    void SamplePixel(int px, int py, Color* radiance, RayCounts& rays) const;
 
 private:
     Color Trace(const Ray& ray, int depth, Color weight, uint64_t path,
@@ -46,9 +47,8 @@ private:
     // one (neighbouring samples are mostly blocked by the same primitive). Only the time to the
     // answer depends on it, so the order tiles and samples come in cannot change an image.
     mutable std::vector<uint32_t> occluders_;
-    // util::PixelHash of the pixel whose samples are being traced.
-    mutable int hashedPixelX_ = -1, hashedPixelY_ = -1;
-    mutable uint64_t pixelHash_ = 0;
+    // The camera rays of the pixel being sampled, made before any is traced.
+    mutable std::vector<Ray> cameraRays_;
 };
 
 }  // namespace rayfarm::render

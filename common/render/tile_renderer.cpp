@@ -21,13 +21,14 @@ TileResult TileRenderer::Render(int tileIndex) {
     const int gridWidth = r.width() * n;
     samples_.resize(size_t(gridWidth) * r.height() * n);
 
+    pixelSamples_.resize(size_t(n) * n);
     for (int py = r.y0; py < r.y1; ++py) {
         for (int px = r.x0; px < r.x1; ++px) {
+            integrator_.SamplePixel(px, py, pixelSamples_.data(), result.rays);
             for (int s = 0; s < n * n; ++s) {
                 const int gx = (px - r.x0) * n + s % n;
                 const int gy = (py - r.y0) * n + s / n;
-                samples_[size_t(gy) * gridWidth + gx] =
-                    integrator_.SampleRadiance(px, py, s, result.rays);
+                samples_[size_t(gy) * gridWidth + gx] = pixelSamples_[size_t(s)];
             }
         }
     }

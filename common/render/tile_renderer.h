@@ -25,6 +25,7 @@ private:
     Filter filter_;
     FrameLayout layout_;
     std::vector<Color> samples_;  // the tile's sub-pixel grid, row-major
+    std::vector<Color> pixelSamples_;  // one pixel's samples, as the integrator returns them
 };
 
 }  // namespace rayfarm::render
