@@ -19,13 +19,4 @@ Camera::Camera(const scene::Camera& description, int width, int height) {
     invHeight_ = 1.0f / float(height);
 }
 
-Ray Camera::GenerateRay(float filmX, float filmY) const {
-    float sx = (2.0f * filmX * invWidth_ - 1.0f) * halfWidth_;
-    float sy = (1.0f - 2.0f * filmY * invHeight_) * halfHeight_;
-    Ray ray;
-    ray.origin = Vec3(0.0f);
-    ray.direction = glm::normalize(forward_ + sx * right_ + sy * up_);
-    return ray;
-}
-
 }  // namespace rayfarm::render

@@ -13,7 +13,15 @@ public:
 
     // The primary ray through continuous film position (x, y) in pixels: (0, 0) is the
     // top-left corner of the image, (width, height) the bottom-right.
-    Ray GenerateRay(float filmX, float filmY) const;
+    // Inline: a pixel makes all its camera rays in one loop (Integrator::SamplePixel).
+    Ray GenerateRay(float filmX, float filmY) const {
+        const float sx = (2.0f * filmX * invWidth_ - 1.0f) * halfWidth_;
+        const float sy = (1.0f - 2.0f * filmY * invHeight_) * halfHeight_;
+        Ray ray;
+        ray.origin = Vec3(0.0f);
+        ray.direction = glm::normalize(forward_ + sx * right_ + sy * up_);
+        return ray;
+    }
 
 private:
     Vec3 forward_, right_, up_;
