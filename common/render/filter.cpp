@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "common/render/reconstruction.h"
 #include "common/util/check.h"
 
 namespace rayfarm::render {
@@ -26,6 +27,7 @@ Filter::Filter(FilterKind kind, int samplesPerAxis, float sigmaPixels)
             weights_[size_t(j) * side + i] = float(w);
         }
     }
+    interiorWeightSum_ = ClippedWeightSum(*this, 1, 1, 3, 3);  // pixel (1, 1) of a 3x3 image
 }
 
 }  // namespace rayfarm::render

@@ -22,11 +22,15 @@ public:
     int windowSide() const { return n_ + 2 * extent_; }
     // Weight of the window cell (i, j), 0 <= i, j < windowSide(); unnormalised.
     float Weight(int i, int j) const { return weights_[size_t(j) * windowSide() + i]; }
+    // WeightSum (reconstruction.h) of a pixel whose 3x3 neighbourhood lies in the image: the
+    // same for all of them, so made once.
+    float InteriorWeightSum() const { return interiorWeightSum_; }
 
 private:
     int n_;
     int extent_;
     std::vector<float> weights_;
+    float interiorWeightSum_ = 0;
 };
 
 }  // namespace rayfarm::render

@@ -35,6 +35,27 @@ TEST(Filter, GaussianWeightsAreSymmetricAndPeakAtTheCentre) {
                 std::exp(-(2 * 0.875 * 0.875 - 2 * 0.125 * 0.125) / (2 * sigma * sigma)), 1e-6);
 }
 
+// The shortcut for interior pixels returns, bit for bit, the sum it stands for.
+TEST(Filter, InteriorPixelsGetTheirOwnWeightSum) {
+    for (FilterKind kind : {FilterKind::kGaussian, FilterKind::kBox}) {
+        for (int n = 1; n <= 6; ++n) {
+            Filter f(kind, n, 0.4f);
+            for (int y = 0; y < 5; ++y) {
+                for (int x = 0; x < 7; ++x) {
+                    const float clipped = ClippedWeightSum(f, x, y, 7, 5);
+                    EXPECT_EQ(WeightSum(f, x, y, 7, 5), clipped) << n << " " << x << " " << y;
+                    // At the image's edge a window with an extent loses cells, and weight.
+                    if ((x > 0 && y > 0 && x < 6 && y < 4) || f.extent() == 0) {
+                        EXPECT_EQ(clipped, f.InteriorWeightSum()) << n << " " << x << " " << y;
+                    } else {
+                        EXPECT_LT(clipped, f.InteriorWeightSum()) << n << " " << x << " " << y;
+                    }
+                }
+            }
+        }
+    }
+}
+
 TEST(Filter, ReconstructionIsNormalisedEverywhereIncludingImageEdges) {
     for (FilterKind kind : {FilterKind::kGaussian, FilterKind::kBox}) {
         Filter f(kind, 4, 0.5f);

@@ -42,7 +42,7 @@ Color PartialSum(const Filter& filter, int px, int py, int qx, int qy, const Sam
 
 // The weight of the window of pixel (px, py) over the cells that exist in a width x height
 // image, summed in the same grouping as the partials.
-inline float WeightSum(const Filter& filter, int px, int py, int width, int height) {
+inline float ClippedWeightSum(const Filter& filter, int px, int py, int width, int height) {
     const int n = filter.samplesPerAxis();
     const int e = filter.extent();
     const int sx0 = px * n - e, sy0 = py * n - e;
@@ -59,6 +59,13 @@ inline float WeightSum(const Filter& filter, int px, int py, int width, int heig
         total += part;
     }
     return total;
+}
+
+// The same, with the filter's copy for the pixels that have all nine neighbours: the sum
+// runs over cell ranges relative to the pixel, so it is one value for all of them.
+inline float WeightSum(const Filter& filter, int px, int py, int width, int height) {
+    if (px > 0 && py > 0 && px + 1 < width && py + 1 < height) return filter.InteriorWeightSum();
+    return ClippedWeightSum(filter, px, py, width, height);
 }
 
 // Finishes pixel (px, py) from its partials: `partialOf(k)` returns the partial of source
