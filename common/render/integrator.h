@@ -15,7 +15,8 @@ namespace rayfarm::render {
 // Cook's sense (soft shadows from spherical lights, glossy reflection, translucency):
 //   texture * (ka*Ia + sum Ip*kd*(N.L)) + sum Ip*ks*(N.H)^n + kr*L_reflected + kt*L_refracted
 // A scene pays only for the features it uses: point lights fire one shadow ray, gloss and
-// translucency 0 trace exact mirror and refraction rays, opaque scenes use any-hit shadows.
+// translucency 0 trace exact mirror and refraction rays, shadows are any-hit queries and only
+// the shadow rays that meet transparent surfaces walk through them.
 // Not thread-safe: one per thread (it keeps a shadow cache, which changes only speed).
 class Integrator {
 public:
