@@ -115,6 +115,13 @@ public:
     // answer and entered children are pushed unsorted.
     template <bool kAnyHit = false, typename LeafFunction>
     bool Traverse(const Ray& ray, float& tMax, LeafFunction&& leaf) const;
+    // Two nearest-hit traversals (kAnyHit false) in one loop, a step of each in turn: each ray
+    // visits exactly the leaves, in exactly the order, that Traverse would give it, while its
+    // loads and divisions overlap the other's. For independent rays, such as a pixel's
+    // camera rays.
+    template <typename LeafA, typename LeafB>
+    void TraversePair(const Ray& a, float& tMaxA, LeafA&& leafA, const Ray& b, float& tMaxB,
+                      LeafB&& leafB) const;
 
     // The node test's instructions (DefaultTraversalSimd unless set); the answers are the
     // same either way. Asking for AVX on a CPU without it is a programming error.
@@ -125,14 +132,39 @@ private:
     uint32_t Collapse(uint32_t binary);
     // The traversal with the node test of `Boxes`, inlined whole into the two entry points
     // below so that the AVX one is compiled for AVX throughout (gnu::flatten).
+    // An entry of a traversal's stack: a node or leaf to visit, and where the ray enters its
+    // box. The stack keeps the nearest on top.
+    struct Entry {
+        uint32_t child;
+        uint32_t count;  // > 0: a leaf
+        float t;
+    };
+    enum class Step { kGoOn, kDone, kStopped };  // kStopped: the leaf function returned true
+    // One step of a traversal: visits `current` (a leaf, or a node whose entered children it
+    // queues on `stack`) and moves `current` to the next entry. The stack and the current
+    // entry are the caller's own variables, which the compiler keeps in registers.
+    // Inlined by the flattened entry points.
+    template <typename Boxes, bool kAnyHit, typename LeafFunction>
+    Step Advance(const typename Boxes::RayData& boxRay, Entry* stack, int& size, Entry& current,
+                 float& tMax, LeafFunction& leaf) const;
     template <typename Boxes, bool kAnyHit, typename LeafFunction>
     bool TraverseWith(const Ray& ray, float& tMax, LeafFunction&& leaf) const;
+    template <typename Boxes, typename LeafA, typename LeafB>
+    void TraversePairWith(const Ray& a, float& tMaxA, LeafA& leafA, const Ray& b, float& tMaxB,
+                          LeafB& leafB) const;
+    template <typename LeafA, typename LeafB>
+    [[gnu::flatten]] void TraversePairSse(const Ray& a, float& tMaxA, LeafA& leafA,
+                                          const Ray& b, float& tMaxB, LeafB& leafB) const;
     template <bool kAnyHit, typename LeafFunction>
     [[gnu::flatten]] bool TraverseSse(const Ray& ray, float& tMax, LeafFunction&& leaf) const;
 #if RAYFARM_BVH_AVX
     template <bool kAnyHit, typename LeafFunction>
     [[gnu::target("avx"), gnu::flatten]] bool TraverseAvx(const Ray& ray, float& tMax,
                                                          LeafFunction&& leaf) const;
+    template <typename LeafA, typename LeafB>
+    [[gnu::target("avx"), gnu::flatten]] void TraversePairAvx(const Ray& a, float& tMaxA,
+                                                             LeafA& leafA, const Ray& b,
+                                                             float& tMaxB, LeafB& leafB) const;
 #endif
 
     std::vector<BvhNode> nodes_;
@@ -336,76 +368,122 @@ bool Bvh::TraverseAvx(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
 }
 #endif
 
+template <typename LeafA, typename LeafB>
+void Bvh::TraversePair(const Ray& a, float& tMaxA, LeafA&& leafA, const Ray& b, float& tMaxB,
+                       LeafB&& leafB) const {
+    if (wide_.empty()) return;
+#if RAYFARM_BVH_AVX
+    if (simd_ == TraversalSimd::kAvx) return TraversePairAvx(a, tMaxA, leafA, b, tMaxB, leafB);
+#endif
+    TraversePairSse(a, tMaxA, leafA, b, tMaxB, leafB);
+}
+
+template <typename LeafA, typename LeafB>
+void Bvh::TraversePairSse(const Ray& a, float& tMaxA, LeafA& leafA, const Ray& b, float& tMaxB,
+                          LeafB& leafB) const {
+    TraversePairWith<detail::SseBoxes>(a, tMaxA, leafA, b, tMaxB, leafB);
+}
+
+#if RAYFARM_BVH_AVX
+template <typename LeafA, typename LeafB>
+void Bvh::TraversePairAvx(const Ray& a, float& tMaxA, LeafA& leafA, const Ray& b, float& tMaxB,
+                          LeafB& leafB) const {
+    TraversePairWith<detail::AvxBoxes>(a, tMaxA, leafA, b, tMaxB, leafB);
+}
+#endif
+
 template <typename Boxes, bool kAnyHit, typename LeafFunction>
 bool Bvh::TraverseWith(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
     const typename Boxes::RayData boxRay{detail::SlabRay(ray)};
-    const WideBvhNode* nodes = wide_.data();
-
-    // Entries to visit, nearest on top; t is where the ray enters the entry's box.
-    struct Entry {
-        uint32_t child;
-        uint32_t count;  // > 0: a leaf
-        float t;
-    };
     Entry stack[kWideStackSize];
     int size = 0;
     Entry current{0, 0, 0.0f};
     for (;;) {
-        if (current.count > 0) {
-            if (leaf(current.child, current.count, tMax)) return true;
-        } else {
-            const WideBvhNode& node = nodes[current.child];
-            alignas(32) float tEntry[kBvhWidth];
-            uint32_t mask = Boxes::Enter(node, boxRay, tMax, tEntry);
-            if (mask != 0) {
-                const int first = __builtin_ctz(mask);
-                mask &= mask - 1;
-                if (mask == 0) {
-                    // One child entered, the most common case: visit it without the stack.
-                    current = {node.child[first], node.count[first], tEntry[first]};
-                    continue;
-                }
-                const int second = __builtin_ctz(mask);
-                if ((mask & (mask - 1)) == 0) {
-                    // Two: the one popped first below is visited at once and the other
-                    // pushed, as the general case would order them (nearer first, a tie to the
-                    // later slot; any hit: the later slot).
-                    Entry a{node.child[first], node.count[first], tEntry[first]};
-                    Entry b{node.child[second], node.count[second], tEntry[second]};
-                    if (!kAnyHit && a.t < b.t) std::swap(a, b);
-                    if (a.count == 0) detail::Prefetch(&nodes[a.child]);
-                    stack[size++] = a;
-                    current = b;
-                    continue;
-                }
-                // Push every entered child, sorted so that the nearest is on top (at most
-                // eight: an insertion sort). Ties keep slot order. Interior children are
-                // prefetched: most will be visited, and their loads are what traversal waits on.
-                const int base = size;
-                for (int i = first;;) {
-                    const Entry e{node.child[i], node.count[i], tEntry[i]};
-                    if (e.count == 0) detail::Prefetch(&nodes[e.child]);
-                    int k = size++;
-                    while (!kAnyHit && k > base && stack[k - 1].t < e.t) {
-                        stack[k] = stack[k - 1];
-                        --k;
-                    }
-                    stack[k] = e;
-                    if (mask == 0) break;
-                    i = __builtin_ctz(mask);
-                    mask &= mask - 1;
-                }
-                current = stack[--size];  // the nearest, entered before tMax
-                continue;
+        const Step step = Advance<Boxes, kAnyHit>(boxRay, stack, size, current, tMax, leaf);
+        if (step != Step::kGoOn) return step == Step::kStopped;
+    }
+}
+
+template <typename Boxes, typename LeafA, typename LeafB>
+void Bvh::TraversePairWith(const Ray& a, float& tMaxA, LeafA& leafA, const Ray& b,
+                           float& tMaxB, LeafB& leafB) const {
+    const typename Boxes::RayData boxRayA{detail::SlabRay(a)}, boxRayB{detail::SlabRay(b)};
+    Entry stackA[kWideStackSize], stackB[kWideStackSize];
+    int sizeA = 0, sizeB = 0;
+    Entry currentA{0, 0, 0.0f}, currentB{0, 0, 0.0f};
+    const auto stepA = [&] {
+        return Advance<Boxes, false>(boxRayA, stackA, sizeA, currentA, tMaxA, leafA);
+    };
+    const auto stepB = [&] {
+        return Advance<Boxes, false>(boxRayB, stackB, sizeB, currentB, tMaxB, leafB);
+    };
+    Step stateA = Step::kGoOn, stateB = Step::kGoOn;
+    while (stateA == Step::kGoOn && stateB == Step::kGoOn) {
+        stateA = stepA();
+        stateB = stepB();
+    }
+    while (stateA == Step::kGoOn) stateA = stepA();
+    while (stateB == Step::kGoOn) stateB = stepB();
+}
+
+template <typename Boxes, bool kAnyHit, typename LeafFunction>
+Bvh::Step Bvh::Advance(const typename Boxes::RayData& boxRay, Entry* stack, int& size,
+                       Entry& current, float& tMax, LeafFunction& leaf) const {
+    const WideBvhNode* nodes = wide_.data();
+    if (current.count > 0) {
+        if (leaf(current.child, current.count, tMax)) return Step::kStopped;
+    } else {
+        const WideBvhNode& node = nodes[current.child];
+        alignas(32) float tEntry[kBvhWidth];
+        uint32_t mask = Boxes::Enter(node, boxRay, tMax, tEntry);
+        if (mask != 0) {
+            const int first = __builtin_ctz(mask);
+            mask &= mask - 1;
+            if (mask == 0) {
+                // One child entered, the most common case: visit it without the stack.
+                current = {node.child[first], node.count[first], tEntry[first]};
+                return Step::kGoOn;
             }
+            const int second = __builtin_ctz(mask);
+            if ((mask & (mask - 1)) == 0) {
+                // Two: the one popped first below is visited at once and the other pushed, as
+                // the general case would order them (nearer first, a tie to the later slot;
+                // any hit: the later slot).
+                Entry a{node.child[first], node.count[first], tEntry[first]};
+                Entry b{node.child[second], node.count[second], tEntry[second]};
+                if (!kAnyHit && a.t < b.t) std::swap(a, b);
+                if (a.count == 0) detail::Prefetch(&nodes[a.child]);
+                stack[size++] = a;
+                current = b;
+                return Step::kGoOn;
+            }
+            // Push every entered child, sorted so that the nearest is on top (at most eight:
+            // an insertion sort). Ties keep slot order. Interior children are prefetched: most
+            // will be visited, and their loads are what traversal waits on.
+            const int base = size;
+            for (int i = first;;) {
+                const Entry e{node.child[i], node.count[i], tEntry[i]};
+                if (e.count == 0) detail::Prefetch(&nodes[e.child]);
+                int k = size++;
+                while (!kAnyHit && k > base && stack[k - 1].t < e.t) {
+                    stack[k] = stack[k - 1];
+                    --k;
+                }
+                stack[k] = e;
+                if (mask == 0) break;
+                i = __builtin_ctz(mask);
+                mask &= mask - 1;
+            }
+            current = stack[--size];  // the nearest, entered before tMax
+            return Step::kGoOn;
         }
-        // Pop the nearest entry that still starts before tMax; the others cannot hold a hit
-        // nearer than the one found (their boxes start beyond it).
-        for (;;) {
-            if (size == 0) return false;
-            current = stack[--size];
-            if (current.t <= tMax) break;
-        }
+    }
+    // Pop the nearest entry that still starts before tMax; the others cannot hold a hit
+    // nearer than the one found (their boxes start beyond it).
+    for (;;) {
+        if (size == 0) return Step::kDone;
+        current = stack[--size];
+        if (current.t <= tMax) return Step::kGoOn;
     }
 }
 

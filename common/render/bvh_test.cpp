@@ -320,6 +320,66 @@ TEST(Bvh, SseAndAvxNodeTestsVisitTheSameLeavesInTheSameOrder) {
     EXPECT_GT(totalVisits, 10000u);
 }
 
+// Interleaving two traversals changes nothing for either ray: each visits the leaves it
+// visits alone, in the same order, with the same tMax, whichever finishes first.
+TEST(Bvh, TraversePairVisitsForEachRayWhatTraverseVisits) {
+    TestRandom random(61);
+    std::vector<Bounds3> boxes;
+    for (int i = 0; i < 3000; ++i) {
+        const Vec3 c = random.InBox(-10, 10);
+        boxes.push_back({c - random.InBox(0, 1.5f), c + random.InBox(0, 1.5f)});
+    }
+    Bvh bvh;
+    bvh.Build(boxes);
+    struct Visit {
+        uint32_t first, count;
+        float tMax;
+        bool operator==(const Visit&) const = default;
+    };
+    // A leaf function that records its visits and now and then "hits" at a distance that
+    // depends on the leaf only, lowering tMax as a nearest-hit query does.
+    const auto recorder = [](std::vector<Visit>& visits) {
+        return [&visits](uint32_t first, uint32_t count, float& t) {
+            visits.push_back({first, count, t});
+            const float distance = float((first * 2654435761u) % 4000u) / 100.0f;
+            if (first % 3 == 0 && distance < t) t = distance;
+            return false;
+        };
+    };
+    std::vector<TraversalSimd> simds{TraversalSimd::kSse};
+    if (CpuHasAvx()) simds.push_back(TraversalSimd::kAvx);
+    size_t totalVisits = 0;
+    for (const TraversalSimd simd : simds) {
+        bvh.SetSimd(simd);
+        for (int i = 0; i < 1000; ++i) {
+            // The second ray of every fourth pair starts outside the scene looking away, so that
+            // one traversal ends long before the other.
+            const Ray a{random.InBox(-12, 12), random.UnitVector(),
+                        i % 5 == 0 ? random.Uniform(1, 30) : kInfinity};
+            const Ray b = i % 4 == 0 ? Ray{Vec3(0, 40, 0), Vec3(0, 1, 0), kInfinity}
+                                     : Ray{random.InBox(-12, 12), random.UnitVector(), kInfinity};
+            std::vector<Visit> aloneA, aloneB, pairedA, pairedB;
+            float tA = a.tMax, tB = b.tMax;
+            bvh.Traverse(a, tA, recorder(aloneA));
+            bvh.Traverse(b, tB, recorder(aloneB));
+            float pA = a.tMax, pB = b.tMax;
+            const auto leafA = recorder(pairedA);
+            const auto leafB = recorder(pairedB);
+            if (i % 2 == 0) {
+                bvh.TraversePair(a, pA, leafA, b, pB, leafB);
+            } else {
+                bvh.TraversePair(b, pB, leafB, a, pA, leafA);
+            }
+            ASSERT_TRUE(pairedA == aloneA) << "ray pair " << i;
+            ASSERT_TRUE(pairedB == aloneB) << "ray pair " << i;
+            ASSERT_EQ(pA, tA);
+            ASSERT_EQ(pB, tB);
+            totalVisits += aloneA.size() + aloneB.size();
+        }
+    }
+    EXPECT_GT(totalVisits, 10000u);
+}
+
 TEST(Bvh, TreeIsWellFormedAndTraversalConservative) {
     TestRandom random(31);
     std::vector<Bounds3> boxes;

@@ -143,7 +143,10 @@ struct Geometry::Impl {
     }
 
     struct Nearest;
+    class NearestLeaf;
     void FindNearest(const Ray& ray, Nearest& out) const;
+    void FindNearestPair(const Ray& a, Nearest& outA, const Ray& b, Nearest& outB) const;
+    bool SurfaceOf(const Ray& ray, const Nearest& found, SurfaceHit& hit, HitUv uv) const;
     uint32_t PrimitiveId(const Nearest& nearest) const;
 
     void FillTriangleHit(uint32_t triangle, const TriangleHit& th, const Ray& ray,
@@ -419,88 +422,113 @@ struct Geometry::Impl::Nearest {
     TriangleHit triangle;         // of `tagged`, if that is a triangle
 };
 
-void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
-    // Each intersector's per-ray values, only if the tree holds its kind (three divisions
-    // each): a scene pays for the shapes it has.
-    // The triangle test's shear is made at the first leaf with triangles: many rays
-    // (towards the sky, through a fractal's holes) meet none.
-    TriangleRay4 triangleRay;
-    bool triangleRayMade = false;
-    const auto makeTriangleRay = [&] {
-        if (!triangleRayMade) triangleRay = TriangleRay4(ray);
-        triangleRayMade = true;
-    };
-    SphereRay4 sphereRay;
-    if (hasSpheres) sphereRay = SphereRay4(ray);
-    const PrimitiveRecord* recordData = records.data();
-    const TriangleBlock* blockData = blocks.data();
-    const SphereBlock* sphereData = sphereBlocks.data();
-    float tMax = ray.tMax;
-    uint32_t nearest = kNoRecord;
-    TriangleHit nearestTriangle;
-    bvh.Traverse(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
+// One ray's nearest-hit query over the tree's leaves: Bvh::Traverse's leaf function, with the
+// intersectors' per-ray values and the nearest bounded primitive found so far.
+class Geometry::Impl::NearestLeaf {
+public:
+    NearestLeaf(const Impl& g, const Ray& ray) : g_(g), ray_(ray) {
+        // Each intersector's per-ray values, only if the tree holds its kind (three divisions
+        // each): a scene pays for the shapes it has. The triangle test's shear is made at the
+        // first leaf with triangles: many rays (towards the sky, through a fractal's holes)
+        // meet none.
+        if (g.hasSpheres) sphereRay_ = SphereRay4(ray);
+    }
+
+    bool operator()(uint32_t first, uint32_t count, float& t) {
         if (first & kTriangleBlockFlag) {
-            makeTriangleRay();
-            const TriangleBlock* block = blockData + (first & kReferenceMask);
+            MakeTriangleRay();
+            const TriangleBlock* block = g_.blocks.data() + (first & kReferenceMask);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
-                const int lane = IntersectTriangleBlock(triangleRay, *block, lanes, t,
-                                                        nearestTriangle);
-                if (lane >= 0) nearest = Tag(Kind::kTriangle, block->triangle[lane]);
+                const int lane = IntersectTriangleBlock(triangleRay_, *block, lanes, t, triangle_);
+                if (lane >= 0) nearest_ = Tag(Kind::kTriangle, block->triangle[lane]);
             }
             return false;
         }
         if (first & kSphereBlockFlag) {
-            const SphereBlock* block = sphereData + (first & kReferenceMask);
+            const SphereBlock* block = g_.sphereBlocks.data() + (first & kReferenceMask);
             for (uint32_t j = 0; j < count; j += 4, ++block) {
                 const int lanes = int(std::min(count - j, 4u));
-                const int lane = IntersectSphereBlock(sphereRay, *block, lanes, t);
-                if (lane >= 0) nearest = Tag(Kind::kSphere, block->sphere[lane]);
+                const int lane = IntersectSphereBlock(sphereRay_, *block, lanes, t);
+                if (lane >= 0) nearest_ = Tag(Kind::kSphere, block->sphere[lane]);
             }
             return false;
         }
         for (uint32_t i = first; i < first + count; ++i) {
-            const PrimitiveRecord& r = recordData[i];
+            const PrimitiveRecord& r = g_.records[i];
             float tHit;
             switch (r.GetKind()) {
                 case Kind::kSphere:
-                    if (IntersectSphere(r.Sphere(), ray.origin, ray.direction, t, tHit)) {
+                    if (IntersectSphere(r.Sphere(), ray_.origin, ray_.direction, t, tHit)) {
                         t = tHit;
-                        nearest = r.tagged;
+                        nearest_ = r.tagged;
                     }
                     break;
                 case Kind::kTriangle:
-                    makeTriangleRay();
-                    if (IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t,
-                                          nearestTriangle)) {
-                        t = nearestTriangle.t;
-                        nearest = r.tagged;
+                    MakeTriangleRay();
+                    if (IntersectTriangle(triangleRay_.ray, r.At(0), r.At(3), r.At(6), t,
+                                          triangle_)) {
+                        t = triangle_.t;
+                        nearest_ = r.tagged;
                     }
                     break;
                 case Kind::kCone:
-                    if (IntersectCone(r.Cone(), ray.origin, ray.direction, t, tHit)) {
+                    if (IntersectCone(r.Cone(), ray_.origin, ray_.direction, t, tHit)) {
                         t = tHit;
-                        nearest = r.tagged;
+                        nearest_ = r.tagged;
                     }
                     break;
             }
         }
         return false;
-    });
-    // nearestTriangle is only written on a hit, so it belongs to `nearest` if that is a triangle.
-
-    uint32_t nearestPlane = kNoRecord;
-    for (uint32_t i = 0; i < planes.size(); ++i) {
-        float tHit;
-        if (IntersectPlane(planes[i], ray.origin, ray.direction, tMax, tHit)) {
-            tMax = tHit;
-            nearestPlane = i;
-        }
     }
-    out.t = tMax;
-    out.tagged = nearest;
-    out.plane = nearestPlane;
-    out.triangle = nearestTriangle;
+
+    // The result, with the planes tested against the bounded primitives' nearest t.
+    void Finish(float tMax, Nearest& out) const {
+        uint32_t nearestPlane = kNoRecord;
+        for (uint32_t i = 0; i < g_.planes.size(); ++i) {
+            float tHit;
+            if (IntersectPlane(g_.planes[i], ray_.origin, ray_.direction, tMax, tHit)) {
+                tMax = tHit;
+                nearestPlane = i;
+            }
+        }
+        out.t = tMax;
+        out.tagged = nearest_;
+        out.plane = nearestPlane;
+        // triangle_ is only written on a hit, so it belongs to `nearest_` if that is a triangle.
+        out.triangle = triangle_;
+    }
+
+private:
+    void MakeTriangleRay() {
+        if (!triangleRayMade_) triangleRay_ = TriangleRay4(ray_);
+        triangleRayMade_ = true;
+    }
+
+    const Impl& g_;
+    const Ray& ray_;
+    TriangleRay4 triangleRay_;
+    bool triangleRayMade_ = false;
+    SphereRay4 sphereRay_;
+    uint32_t nearest_ = kNoRecord;
+    TriangleHit triangle_;
+};
+
+void Geometry::Impl::FindNearest(const Ray& ray, Nearest& out) const {
+    NearestLeaf leaf(*this, ray);
+    float tMax = ray.tMax;
+    bvh.Traverse(ray, tMax, leaf);
+    leaf.Finish(tMax, out);
+}
+
+void Geometry::Impl::FindNearestPair(const Ray& a, Nearest& outA, const Ray& b,
+                                     Nearest& outB) const {
+    NearestLeaf leafA(*this, a), leafB(*this, b);
+    float tMaxA = a.tMax, tMaxB = b.tMax;
+    bvh.TraversePair(a, tMaxA, leafA, b, tMaxB, leafB);
+    leafA.Finish(tMaxA, outA);
+    leafB.Finish(tMaxB, outB);
 }
 
 uint32_t Geometry::Impl::PrimitiveId(const Nearest& n) const {
@@ -533,6 +561,26 @@ bool Geometry::Intersect(const Ray& ray, SurfaceHit& hit, HitUv uv) const {
     if (!g.built) return g.CheckUnbuiltIsEmpty();
     Impl::Nearest found;
     g.FindNearest(ray, found);
+    return g.SurfaceOf(ray, found, hit, uv);
+}
+
+void Geometry::IntersectPair(const Ray& a, SurfaceHit& hitA, bool& anyA, const Ray& b,
+                             SurfaceHit& hitB, bool& anyB, HitUv uv) const {
+    const Impl& g = *impl_;
+    if (!g.built) {
+        anyA = anyB = g.CheckUnbuiltIsEmpty();
+        return;
+    }
+    Impl::Nearest foundA, foundB;
+    g.FindNearestPair(a, foundA, b, foundB);
+    anyA = g.SurfaceOf(a, foundA, hitA, uv);
+    anyB = g.SurfaceOf(b, foundB, hitB, uv);
+}
+
+// The surface of the hit FindNearest found, or false if it found none.
+bool Geometry::Impl::SurfaceOf(const Ray& ray, const Nearest& found, SurfaceHit& hit,
+                               HitUv uv) const {
+    const Impl& g = *this;
     const float tMax = found.t;
     const uint32_t nearest = found.tagged;
     const uint32_t nearestPlane = found.plane;

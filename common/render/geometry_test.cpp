@@ -567,6 +567,40 @@ TEST(Geometry, OccludedAgreesWithIntersectOnAMixedScene) {
     EXPECT_LT(hits, 3000);
 }
 
+// IntersectPair's two hits are Intersect's, bit for bit, on a scene of every kind.
+TEST(Geometry, IntersectPairGivesEachRayItsIntersectHit) {
+    Geometry g;
+    TestRandom random(5);
+    AddMixedShapes(g, random, {40, 0.2f, 1.0f, 300, 0.8f});
+    g.AddPlane({0, -6, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0);
+    g.Build();
+    const auto same = [](const SurfaceHit& x, const SurfaceHit& y) {
+        return x.t == y.t && x.position == y.position && x.geometricNormal == y.geometricNormal &&
+               x.shadingNormal == y.shadingNormal && x.uv == y.uv && x.material == y.material &&
+               x.primitive == y.primitive;
+    };
+    int hits = 0;
+    for (int i = 0; i < 3000; ++i) {
+        const Ray a = MakeRay(random.InBox(-7, 7), random.UnitVector(),
+                              i % 3 == 0 ? random.Uniform(0.5f, 8) : kInfinity);
+        const Ray b = MakeRay(random.InBox(-7, 7), random.UnitVector());
+        SurfaceHit aloneA, aloneB, pairA, pairB;
+        const bool anyAloneA = g.Intersect(a, aloneA), anyAloneB = g.Intersect(b, aloneB);
+        bool anyA = false, anyB = false;
+        g.IntersectPair(a, pairA, anyA, b, pairB, anyB);
+        ASSERT_EQ(anyA, anyAloneA) << "pair " << i;
+        ASSERT_EQ(anyB, anyAloneB) << "pair " << i;
+        if (anyA) {
+            ASSERT_TRUE(same(pairA, aloneA)) << "pair " << i;
+        }
+        if (anyB) {
+            ASSERT_TRUE(same(pairB, aloneB)) << "pair " << i;
+        }
+        hits += anyA + anyB;
+    }
+    EXPECT_GT(hits, 2000);
+}
+
 // The shadow cache's contract: whatever hint Occluded is given (none, the last occluder, an
 // occluder of an unrelated ray), the answer is Occluded's without one. Shadow rays run from
 // random points towards a light with tMax at the light, so that a hint often lies beyond

@@ -43,7 +43,9 @@ Integrator::Integrator(const World& world, const RenderSettings& settings)
                  : Geometry::HitUv::kSkip),
       occluders_(world.lights.size() * size_t(std::max(settings.maxDepth, 0) + 1),
                  Geometry::kNoOccluder),
-      cameraRays_(size_t(settings.samplesPerAxis) * size_t(settings.samplesPerAxis)) {}
+      cameraRays_(size_t(settings.samplesPerAxis) * size_t(settings.samplesPerAxis)),
+      cameraHits_(cameraRays_.size()),
+      cameraHitFound_(cameraRays_.size()) {}
 
 void Integrator::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) const {
     const int n = settings_.samplesPerAxis;
@@ -62,10 +64,26 @@ void Integrator::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) c
         const float filmY = float(py) + (float(s / n) + jitter.y) * cell;
         cameraRays_[size_t(s)] = camera_.GenerateRay(filmX, filmY);
     }
+    // Their nearest hits two at a time, with interleaved traversals, then each one shaded.
+    for (size_t a = 0; a < size_t(count); a += 2) {
+        const size_t b = a + 1;
+        if (b == size_t(count)) {  // the odd one out (N odd)
+            cameraHitFound_[a] = world_.geometry.Intersect(cameraRays_[a], cameraHits_[a], hitUv_);
+            break;
+        }
+        bool anyA, anyB;
+        world_.geometry.IntersectPair(cameraRays_[a], cameraHits_[a], anyA, cameraRays_[b],
+                                      cameraHits_[b], anyB, hitUv_);
+        cameraHitFound_[a] = anyA;
+        cameraHitFound_[b] = anyB;
+    }
     for (int s = 0; s < count; ++s) {
         ++rays.camera;
-        const Color c = Trace(cameraRays_[size_t(s)], 1, Color(1.0f), kCameraPath,
-                              StratifiedSampler(pixelHash, s, n), rays);
+        const Color c =
+            cameraHitFound_[size_t(s)]
+                ? Shade(cameraRays_[size_t(s)], cameraHits_[size_t(s)], 1, Color(1.0f),
+                        kCameraPath, StratifiedSampler(pixelHash, s, n), rays)
+                : world_.background;
         // A last line of defence: the image must never hold NaN or Inf, whatever the input.
         radiance[s] = IsFinite(c) ? c : Color(0.0f);
     }

@@ -50,6 +50,8 @@ private:
     mutable std::vector<uint32_t> occluders_;
     // The camera rays of the pixel being sampled, made before any is traced.
     mutable std::vector<Ray> cameraRays_;
+    mutable std::vector<SurfaceHit> cameraHits_;
+    mutable std::vector<uint8_t> cameraHitFound_;
 };
 
 }  // namespace rayfarm::render
