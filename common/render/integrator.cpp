@@ -216,18 +216,21 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
             kt = Color(0.0f);
         }
     }
-    if (MaxComponent(kr) > 0.0f && MaxComponent(weight * kr) >= settings_.minContribution) {
+    const bool reflects =
+        MaxComponent(kr) > 0.0f && MaxComponent(weight * kr) >= settings_.minContribution;
+    const bool transmits =
+        MaxComponent(kt) > 0.0f && MaxComponent(weight * kt) >= settings_.minContribution;
+    Ray reflected, transmitted;
+    if (reflects) {
         Vec3 r = Reflect(ray.direction, nsFacing);
         if (m.gloss > 0.0f) {
             r = SampleLobe(r, m.gloss, sampler.Get2D(DecisionId(path, Decision::kGloss)));
         }
         r = KeepOnSide(r, ngFacing, true);
         ++rays.reflection;
-        const Ray reflected{OffsetRayOrigin(p, hit.geometricNormal, r), r};
-        color += kr * Trace(reflected, depth + 1, weight * kr, ChildPath(path, Branch::kReflection),
-                            sampler, rays);
+        reflected = {OffsetRayOrigin(p, hit.geometricNormal, r), r};
     }
-    if (MaxComponent(kt) > 0.0f && MaxComponent(weight * kt) >= settings_.minContribution) {
+    if (transmits) {
         Vec3 t = refracted;
         if (m.translucency > 0.0f) {
             t = SampleLobe(t, m.translucency,
@@ -235,9 +238,27 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
         }
         t = KeepOnSide(t, ngFacing, false);
         ++rays.refraction;
-        const Ray transmitted{OffsetRayOrigin(p, hit.geometricNormal, t), t};
-        color += kt * Trace(transmitted, depth + 1, weight * kt,
-                            ChildPath(path, Branch::kRefraction), sampler, rays);
+        transmitted = {OffsetRayOrigin(p, hit.geometricNormal, t), t};
+    }
+    const uint64_t reflectedPath = ChildPath(path, Branch::kReflection);
+    const uint64_t transmittedPath = ChildPath(path, Branch::kRefraction);
+    if (reflects && transmits) {
+        // Independent rays from one point: their nearest hits are found together (as a
+        // pixel's camera rays are), then each is shaded in the usual order.
+        SurfaceHit reflectedHit, transmittedHit;
+        bool anyReflected, anyTransmitted;
+        world_.geometry.IntersectPair(reflected, reflectedHit, anyReflected, transmitted,
+                                      transmittedHit, anyTransmitted, hitUv_);
+        color += kr * (anyReflected ? Shade(reflected, reflectedHit, depth + 1, weight * kr,
+                                            reflectedPath, sampler, rays)
+                                    : world_.background);
+        color += kt * (anyTransmitted ? Shade(transmitted, transmittedHit, depth + 1,
+                                              weight * kt, transmittedPath, sampler, rays)
+                                      : world_.background);
+    } else if (reflects) {
+        color += kr * Trace(reflected, depth + 1, weight * kr, reflectedPath, sampler, rays);
+    } else if (transmits) {
+        color += kt * Trace(transmitted, depth + 1, weight * kt, transmittedPath, sampler, rays);
     }
     return color;
 }
