@@ -153,8 +153,8 @@ private:
     void TraversePairWith(const Ray& a, float& tMaxA, LeafA& leafA, const Ray& b, float& tMaxB,
                           LeafB& leafB) const;
     template <typename LeafA, typename LeafB>
-    [[gnu::flatten]] void TraversePairSse(const Ray& a, float& tMaxA, LeafA& leafA,
-                                          const Ray& b, float& tMaxB, LeafB& leafB) const;
+    [[gnu::flatten]] void TraversePairSse(const Ray& a, float& tMaxA, LeafA& leafA, const Ray& b,
+                                          float& tMaxB, LeafB& leafB) const;
     template <bool kAnyHit, typename LeafFunction>
     [[gnu::flatten]] bool TraverseSse(const Ray& ray, float& tMax, LeafFunction&& leaf) const;
 #if RAYFARM_BVH_AVX
@@ -163,8 +163,8 @@ private:
                                                          LeafFunction&& leaf) const;
     template <typename LeafA, typename LeafB>
     [[gnu::target("avx"), gnu::flatten]] void TraversePairAvx(const Ray& a, float& tMaxA,
-                                                             LeafA& leafA, const Ray& b,
-                                                             float& tMaxB, LeafB& leafB) const;
+                                                              LeafA& leafA, const Ray& b,
+                                                              float& tMaxB, LeafB& leafB) const;
 #endif
 
     std::vector<BvhNode> nodes_;
@@ -405,8 +405,8 @@ bool Bvh::TraverseWith(const Ray& ray, float& tMax, LeafFunction&& leaf) const {
 }
 
 template <typename Boxes, typename LeafA, typename LeafB>
-void Bvh::TraversePairWith(const Ray& a, float& tMaxA, LeafA& leafA, const Ray& b,
-                           float& tMaxB, LeafB& leafB) const {
+void Bvh::TraversePairWith(const Ray& a, float& tMaxA, LeafA& leafA, const Ray& b, float& tMaxB,
+                           LeafB& leafB) const {
     const typename Boxes::RayData boxRayA{detail::SlabRay(a)}, boxRayB{detail::SlabRay(b)};
     Entry stackA[kWideStackSize], stackB[kWideStackSize];
     int sizeA = 0, sizeB = 0;

@@ -256,6 +256,30 @@ void ExpectTraversalIsConservative(const Bvh& tree, const std::vector<Bounds3>& 
   }
 }
 
+// Boxes of up to 3 units around random centres in [-10, 10]^3, overlapping a lot.
+std::vector<Bounds3> OverlappingBoxes(TestRandom& random, int count) {
+    std::vector<Bounds3> boxes;
+    for (int i = 0; i < count; ++i) {
+        const Vec3 c = random.InBox(-10, 10);
+        boxes.push_back({c - random.InBox(0, 1.5f), c + random.InBox(0, 1.5f)});
+    }
+    return boxes;
+}
+
+// A leaf as a traversal hands it over, with the tMax of that moment.
+struct LeafVisit {
+    uint32_t first, count;
+    float tMax;
+    bool operator==(const LeafVisit&) const = default;
+};
+
+// Now and then a "hit" at a distance that depends on the leaf only: lowers t as a nearest-hit
+// query's leaf function does.
+void HitSomeLeaves(uint32_t first, float& t) {
+    const float distance = float((first * 2654435761u) % 4000u) / 100.0f;
+    if (first % 3 == 0 && distance < t) t = distance;
+}
+
 // The SSE and AVX node tests must walk the tree identically, pruning included, or a farm of
 // mixed machines would not give the same bytes: the leaves come in the same order with the
 // same tMax, for nearest-hit walks whose leaf function lowers tMax and any-hit walks that
@@ -263,28 +287,17 @@ void ExpectTraversalIsConservative(const Bvh& tree, const std::vector<Bounds3>& 
 TEST(Bvh, SseAndAvxNodeTestsVisitTheSameLeavesInTheSameOrder) {
     if (!CpuHasAvx()) GTEST_SKIP() << "no AVX on this CPU";
     TestRandom random(57);
-    std::vector<Bounds3> boxes;
-    for (int i = 0; i < 4000; ++i) {
-        const Vec3 c = random.InBox(-10, 10);
-        boxes.push_back({c - random.InBox(0, 1.5f), c + random.InBox(0, 1.5f)});
-    }
+    const std::vector<Bounds3> boxes = OverlappingBoxes(random, 4000);
     Bvh bvh;
     bvh.Build(boxes);
-    struct Visit {
-        uint32_t first, count;
-        float tMax;
-        bool operator==(const Visit&) const = default;
-    };
     const auto walk = [&](TraversalSimd simd, const Ray& ray, bool anyHit) {
         Bvh copy = bvh;
         copy.SetSimd(simd);
-        std::vector<Visit> visits;
+        std::vector<LeafVisit> visits;
         float tMax = ray.tMax;
         const auto leaf = [&](uint32_t first, uint32_t count, float& t) {
             visits.push_back({first, count, t});
-            // A "hit" at a distance that depends on the leaf only, now and then.
-            const float distance = float((first * 2654435761u) % 4000u) / 100.0f;
-            if (first % 3 == 0 && distance < t) t = distance;
+            HitSomeLeaves(first, t);
             return anyHit && visits.size() == 5;
         };
         if (anyHit) {
@@ -312,7 +325,7 @@ TEST(Bvh, SseAndAvxNodeTestsVisitTheSameLeavesInTheSameOrder) {
         const Ray ray{origin, direction,
                       i % 4 == 0 ? random.Uniform(1, 30) : kInfinity};
         for (const bool anyHit : {false, true}) {
-            const std::vector<Visit> sse = walk(TraversalSimd::kSse, ray, anyHit);
+            const std::vector<LeafVisit> sse = walk(TraversalSimd::kSse, ray, anyHit);
             ASSERT_TRUE(sse == walk(TraversalSimd::kAvx, ray, anyHit)) << "ray " << i;
             totalVisits += sse.size();
         }
@@ -324,25 +337,12 @@ TEST(Bvh, SseAndAvxNodeTestsVisitTheSameLeavesInTheSameOrder) {
 // visits alone, in the same order, with the same tMax, whichever finishes first.
 TEST(Bvh, TraversePairVisitsForEachRayWhatTraverseVisits) {
     TestRandom random(61);
-    std::vector<Bounds3> boxes;
-    for (int i = 0; i < 3000; ++i) {
-        const Vec3 c = random.InBox(-10, 10);
-        boxes.push_back({c - random.InBox(0, 1.5f), c + random.InBox(0, 1.5f)});
-    }
     Bvh bvh;
-    bvh.Build(boxes);
-    struct Visit {
-        uint32_t first, count;
-        float tMax;
-        bool operator==(const Visit&) const = default;
-    };
-    // A leaf function that records its visits and now and then "hits" at a distance that
-    // depends on the leaf only, lowering tMax as a nearest-hit query does.
-    const auto recorder = [](std::vector<Visit>& visits) {
+    bvh.Build(OverlappingBoxes(random, 3000));
+    const auto recorder = [](std::vector<LeafVisit>& visits) {
         return [&visits](uint32_t first, uint32_t count, float& t) {
             visits.push_back({first, count, t});
-            const float distance = float((first * 2654435761u) % 4000u) / 100.0f;
-            if (first % 3 == 0 && distance < t) t = distance;
+            HitSomeLeaves(first, t);
             return false;
         };
     };
@@ -358,7 +358,7 @@ TEST(Bvh, TraversePairVisitsForEachRayWhatTraverseVisits) {
                         i % 5 == 0 ? random.Uniform(1, 30) : kInfinity};
             const Ray b = i % 4 == 0 ? Ray{Vec3(0, 40, 0), Vec3(0, 1, 0), kInfinity}
                                      : Ray{random.InBox(-12, 12), random.UnitVector(), kInfinity};
-            std::vector<Visit> aloneA, aloneB, pairedA, pairedB;
+            std::vector<LeafVisit> aloneA, aloneB, pairedA, pairedB;
             float tA = a.tMax, tB = b.tMax;
             bvh.Traverse(a, tA, recorder(aloneA));
             bvh.Traverse(b, tB, recorder(aloneB));

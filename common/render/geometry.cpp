@@ -228,7 +228,9 @@ void Geometry::MarkSeeThrough(std::vector<bool> seeThroughByMaterial) {
 }
 
 void Geometry::Impl::FillOpaqueMasks() {
-    const auto opaque = [&](Kind kind, uint32_t index) { return !SeeThrough(MaterialOf(kind, index)); };
+    const auto opaque = [&](Kind kind, uint32_t index) {
+        return !SeeThrough(MaterialOf(kind, index));
+    };
     bool any = false;
     for (uint32_t i = 0; i < planes.size(); ++i) any = any || SeeThrough(planeMaterials[i]);
     for (uint32_t i = 0; i < spheres.size(); ++i) any = any || !opaque(Kind::kSphere, i);
@@ -722,69 +724,70 @@ Geometry::Shadow Geometry::Impl::ShadowOf(const Ray& ray, uint32_t& occluder) co
     const TriangleBlock* blockData = blocks.data();
     const SphereBlock* sphereData = sphereBlocks.data();
     float tMax = ray.tMax;
-    const bool blocked = bvh.Traverse<true>(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
-        if (first & kTriangleBlockFlag) {
-            makeTriangleRay();
-            const uint32_t reference = first & kReferenceMask;
-            const TriangleBlock* block = blockData + reference;
-            for (uint32_t j = 0; j < count; j += 4, ++block) {
-                const int lanes = int(std::min(count - j, 4u));
-                const uint32_t candidates = kOpaqueOnly ? blockOpaque[reference + j / 4] : 0xfu;
-                uint32_t others;
-                const int lane =
-                    OccludingTriangleLane(triangleRay, *block, lanes, t, candidates, others);
-                seeThroughMet = seeThroughMet || others != 0;
-                if (lane >= 0) {
-                    occluder = Tag(Kind::kTriangle, block->triangle[lane]);
+    const bool blocked =
+        bvh.Traverse<true>(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
+            if (first & kTriangleBlockFlag) {
+                makeTriangleRay();
+                const uint32_t reference = first & kReferenceMask;
+                const TriangleBlock* block = blockData + reference;
+                for (uint32_t j = 0; j < count; j += 4, ++block) {
+                    const int lanes = int(std::min(count - j, 4u));
+                    const uint32_t candidates = kOpaqueOnly ? blockOpaque[reference + j / 4] : 0xfu;
+                    uint32_t others;
+                    const int lane =
+                        OccludingTriangleLane(triangleRay, *block, lanes, t, candidates, others);
+                    seeThroughMet = seeThroughMet || others != 0;
+                    if (lane >= 0) {
+                        occluder = Tag(Kind::kTriangle, block->triangle[lane]);
+                        return true;
+                    }
+                }
+                return false;
+            }
+            if (first & kSphereBlockFlag) {
+                const uint32_t reference = first & kReferenceMask;
+                const SphereBlock* block = sphereData + reference;
+                for (uint32_t j = 0; j < count; j += 4, ++block) {
+                    const int lanes = int(std::min(count - j, 4u));
+                    const uint32_t candidates =
+                        kOpaqueOnly ? sphereBlockOpaque[reference + j / 4] : 0xfu;
+                    uint32_t others;
+                    const int lane =
+                        OccludingSphereLane(sphereRay, *block, lanes, t, candidates, others);
+                    seeThroughMet = seeThroughMet || others != 0;
+                    if (lane >= 0) {
+                        occluder = Tag(Kind::kSphere, block->sphere[lane]);
+                        return true;
+                    }
+                }
+                return false;
+            }
+            for (uint32_t i = first; i < first + count; ++i) {
+                const PrimitiveRecord& r = recordData[i];
+                float tHit;
+                TriangleHit th;
+                bool hit = false;
+                switch (r.GetKind()) {
+                    case Kind::kSphere:
+                        hit = IntersectSphere(r.Sphere(), ray.origin, ray.direction, t, tHit);
+                        break;
+                    case Kind::kTriangle:
+                        makeTriangleRay();
+                        hit = IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t, th);
+                        break;
+                    case Kind::kCone:
+                        hit = IntersectCone(r.Cone(), ray.origin, ray.direction, t, tHit);
+                        break;
+                }
+                if (hit && kOpaqueOnly && !recordOpaque[i]) {
+                    seeThroughMet = true;
+                } else if (hit) {
+                    occluder = r.tagged;
                     return true;
                 }
             }
             return false;
-        }
-        if (first & kSphereBlockFlag) {
-            const uint32_t reference = first & kReferenceMask;
-            const SphereBlock* block = sphereData + reference;
-            for (uint32_t j = 0; j < count; j += 4, ++block) {
-                const int lanes = int(std::min(count - j, 4u));
-                const uint32_t candidates =
-                    kOpaqueOnly ? sphereBlockOpaque[reference + j / 4] : 0xfu;
-                uint32_t others;
-                const int lane =
-                    OccludingSphereLane(sphereRay, *block, lanes, t, candidates, others);
-                seeThroughMet = seeThroughMet || others != 0;
-                if (lane >= 0) {
-                    occluder = Tag(Kind::kSphere, block->sphere[lane]);
-                    return true;
-                }
-            }
-            return false;
-        }
-        for (uint32_t i = first; i < first + count; ++i) {
-            const PrimitiveRecord& r = recordData[i];
-            float tHit;
-            TriangleHit th;
-            bool hit = false;
-            switch (r.GetKind()) {
-                case Kind::kSphere:
-                    hit = IntersectSphere(r.Sphere(), ray.origin, ray.direction, t, tHit);
-                    break;
-                case Kind::kTriangle:
-                    makeTriangleRay();
-                    hit = IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t, th);
-                    break;
-                case Kind::kCone:
-                    hit = IntersectCone(r.Cone(), ray.origin, ray.direction, t, tHit);
-                    break;
-            }
-            if (hit && kOpaqueOnly && !recordOpaque[i]) {
-                seeThroughMet = true;
-            } else if (hit) {
-                occluder = r.tagged;
-                return true;
-            }
-        }
-        return false;
-    });
+        });
     if (blocked) return Shadow::kBlocked;
     return seeThroughMet ? Shadow::kSeeThrough : Shadow::kOpen;
 }

@@ -69,8 +69,8 @@ public:
     bool Intersect(const Ray& ray, SurfaceHit& hit, HitUv uv = HitUv::kFill) const;
     // Intersect for two rays at once, their traversals interleaved (Bvh::TraversePair): the
     // same hits, sooner for independent rays. anyA and anyB are Intersect's results.
-    void IntersectPair(const Ray& a, SurfaceHit& hitA, bool& anyA, const Ray& b,
-                       SurfaceHit& hitB, bool& anyB, HitUv uv = HitUv::kFill) const;
+    void IntersectPair(const Ray& a, SurfaceHit& hitA, bool& anyA, const Ray& b, SurfaceHit& hitB,
+                       bool& anyB, HitUv uv = HitUv::kFill) const;
     // The same nearest hit's t and SurfaceHit::primitive only, without the surface (position,
     // normals, uv) that Intersect derives from it: for measuring the ray kernel on its own.
     bool IntersectPrimitive(const Ray& ray, float& t, uint32_t& primitive) const;

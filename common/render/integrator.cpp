@@ -79,11 +79,10 @@ void Integrator::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) c
     }
     for (int s = 0; s < count; ++s) {
         ++rays.camera;
-        const Color c =
-            cameraHitFound_[size_t(s)]
-                ? Shade(cameraRays_[size_t(s)], cameraHits_[size_t(s)], 1, Color(1.0f),
-                        kCameraPath, StratifiedSampler(pixelHash, s, n), rays)
-                : world_.background;
+        const Color c = cameraHitFound_[size_t(s)]
+                            ? Shade(cameraRays_[size_t(s)], cameraHits_[size_t(s)], 1, Color(1.0f),
+                                    kCameraPath, StratifiedSampler(pixelHash, s, n), rays)
+                            : world_.background;
         // A last line of defence: the image must never hold NaN or Inf, whatever the input.
         radiance[s] = IsFinite(c) ? c : Color(0.0f);
     }
@@ -157,11 +156,11 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
                                                                (distance * distance)));
         const Frame frame = Frame::FromAxis(axis);
         // The shadow cache pays where neighbouring samples' shadow rays meet the same
-        // blocker: towards one point. Towards points spread over a sphere they seldom do, and
-        // a failed hint costs more than a hit saves (scenes/trade/soft_shadows.sdl: 5% slower with it).
+        // blocker: towards one point. Towards points spread over a sphere they seldom do, and a
+        // failed hint costs more than a hit saves (scenes/trade/soft_shadows.sdl: 5% slower
+        // with it), so a spherical light's samples share a hint at this point only.
         uint32_t noHint = Geometry::kNoOccluder;
-        uint32_t& occluder =
-            point ? occluders_[size_t(depth) * world_.lights.size() + li] : noHint;
+        uint32_t& occluder = point ? occluders_[size_t(depth) * world_.lights.size() + li] : noHint;
         Color lightDiffuse(0.0f), lightSpecular(0.0f);
         for (int k = 0; k < count; ++k) {
             Vec3 l = axis;
@@ -182,9 +181,8 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
             }
             const float cosine = glm::dot(nLight, l);
             if (cosine <= 0.0f) continue;
-            const Color visible =
-                Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l, lightDistance,
-                              occluder, rays);
+            const Color visible = Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l,
+                                                lightDistance, occluder, rays);
             if (MaxComponent(visible) <= 0.0f) continue;
             lightDiffuse += visible * cosine;
             if (hasSpecular) {
@@ -252,8 +250,8 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
         color += kr * (anyReflected ? Shade(reflected, reflectedHit, depth + 1, weight * kr,
                                             reflectedPath, sampler, rays)
                                     : world_.background);
-        color += kt * (anyTransmitted ? Shade(transmitted, transmittedHit, depth + 1,
-                                              weight * kt, transmittedPath, sampler, rays)
+        color += kt * (anyTransmitted ? Shade(transmitted, transmittedHit, depth + 1, weight * kt,
+                                              transmittedPath, sampler, rays)
                                       : world_.background);
     } else if (reflects) {
         color += kr * Trace(reflected, depth + 1, weight * kr, reflectedPath, sampler, rays);

@@ -131,9 +131,8 @@ struct SphereRay4 {
 // The first of the first `lanes` lanes hit with t in (0, tMax), or -1: for any-hit queries.
 // Only the lanes set in `candidates` count (bit i for lane i); `others` gets the lanes outside
 // them that are hit.
-[[gnu::always_inline]] inline int OccludingSphereLane(const SphereRay4& r,
-                                                      const SphereBlock& block, int lanes,
-                                                      float tMax, uint32_t candidates,
+[[gnu::always_inline]] inline int OccludingSphereLane(const SphereRay4& r, const SphereBlock& block,
+                                                      int lanes, float tMax, uint32_t candidates,
                                                       uint32_t& others) {
     float tHit[4];
     const uint32_t mask = SphereBlockRoots(r, block, lanes, tMax, tHit);
@@ -141,9 +140,8 @@ struct SphereRay4 {
     return (mask & candidates) != 0 ? __builtin_ctz(mask & candidates) : -1;
 }
 
-[[gnu::always_inline]] inline int OccludingSphereLane(const SphereRay4& r,
-                                                      const SphereBlock& block, int lanes,
-                                                      float tMax) {
+[[gnu::always_inline]] inline int OccludingSphereLane(const SphereRay4& r, const SphereBlock& block,
+                                                      int lanes, float tMax) {
     uint32_t others;
     return OccludingSphereLane(r, block, lanes, tMax, 0xfu, others);
 }
