@@ -36,7 +36,8 @@ nlohmann::json ToJson(const RenderReport& r) {
                      {"bvh_nodes", r.geometry.bvhNodes},
                      {"bvh_bytes", r.geometry.bvhBytes},
                      {"bvh_build_seconds", r.geometry.buildSeconds},
-                     {"traversal_simd", r.geometry.traversalSimd}};
+                     {"traversal_simd", r.geometry.traversalSimd},
+                     {"see_through_primitives", r.geometry.seeThroughPrimitives}};
     if (!r.farm.is_null()) j["farm"] = r.farm;
     return j;
 }

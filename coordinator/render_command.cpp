@@ -138,7 +138,7 @@ int RunRender(const RenderFlags& flags) {
     report.scene = flags.scene;
     report.output = flags.output;
     report.settings = settings;
-    report.geometry = world->geometry.Stats();
+    report.geometry = render::WorldGeometryStats(*world);
     report.setupSeconds = setupClock.Seconds();
     image::Image image;
     const bool onFarm = flags.workers.has_value() || !flags.listen.empty();

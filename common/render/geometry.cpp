@@ -582,22 +582,21 @@ void Geometry::IntersectPair(const Ray& a, SurfaceHit& hitA, bool& anyA, const R
 // The surface of the hit FindNearest found, or false if it found none.
 bool Geometry::Impl::SurfaceOf(const Ray& ray, const Nearest& found, SurfaceHit& hit,
                                HitUv uv) const {
-    const Impl& g = *this;
     const float tMax = found.t;
     const uint32_t nearest = found.tagged;
     const uint32_t nearestPlane = found.plane;
     const TriangleHit& nearestTriangle = found.triangle;
 
     if (nearestPlane != kNoRecord) {
-        const PlaneShape& plane = g.planes[nearestPlane];
+        const PlaneShape& plane = planes[nearestPlane];
         const PlaneSurface surface = PlaneSurfaceAt(plane, ray.At(tMax));
         hit.t = tMax;
         hit.position = surface.position;
         hit.geometricNormal = plane.normal;
         hit.shadingNormal = plane.normal;
         hit.uv = surface.uv;
-        hit.material = g.planeMaterials[nearestPlane];
-        hit.primitive = g.TotalBounded() + nearestPlane;
+        hit.material = planeMaterials[nearestPlane];
+        hit.primitive = TotalBounded() + nearestPlane;
         return true;
     }
     if (nearest == kNoRecord) return false;
@@ -608,27 +607,27 @@ bool Geometry::Impl::SurfaceOf(const Ray& ray, const Nearest& found, SurfaceHit&
     switch (Kind(nearest >> kKindShift)) {
         case Kind::kSphere: {
             const SphereSurface surface =
-                SphereSurfaceAt(g.spheres[index], ray.At(tMax), uv == HitUv::kFill);
+                SphereSurfaceAt(spheres[index], ray.At(tMax), uv == HitUv::kFill);
             hit.position = surface.position;
             hit.geometricNormal = surface.normal;
             hit.shadingNormal = surface.normal;
             hit.uv = surface.uv;
-            hit.material = g.sphereMaterials[index];
+            hit.material = sphereMaterials[index];
             hit.primitive = index;
             break;
         }
         case Kind::kTriangle:
-            g.FillTriangleHit(index, nearestTriangle, ray, hit);
+            FillTriangleHit(index, nearestTriangle, ray, hit);
             break;
         case Kind::kCone: {
             const ConeSurface surface =
-                ConeSurfaceAt(g.cones[index], ray.At(tMax), uv == HitUv::kFill);
+                ConeSurfaceAt(cones[index], ray.At(tMax), uv == HitUv::kFill);
             hit.position = surface.position;
             hit.geometricNormal = surface.normal;
             hit.shadingNormal = surface.normal;
             hit.uv = surface.uv;
-            hit.material = g.coneMaterials[index];
-            hit.primitive = uint32_t(g.spheres.size()) + g.triangleCount + index;
+            hit.material = coneMaterials[index];
+            hit.primitive = uint32_t(spheres.size()) + triangleCount + index;
             break;
         }
     }

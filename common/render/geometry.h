@@ -31,6 +31,9 @@ struct GeometryStats {
     size_t bvhBytes = 0;     // nodes + primitive index arrays + primitive data
     double buildSeconds = 0;
     const char* traversalSimd = "";  // "avx" or "sse": the node test this process uses
+    // Of a whole World (WorldGeometryStats): the see-through primitives it keeps in a second
+    // tree too, whose bytes and build time the figures above include.
+    size_t seeThroughPrimitives = 0;
 };
 
 // All the shapes of a world in single precision, with a bounding volume hierarchy over the

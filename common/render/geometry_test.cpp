@@ -543,12 +543,17 @@ void AddMixedShapes(Geometry& g, TestRandom& random, const MixedShapes& shapes) 
     g.AddMesh(positions, {}, {}, indices, 0);
 }
 
+// AddMixedShapes over a floor plane at y = -6, then built.
+void BuildMixedSceneOverAFloor(Geometry& g, TestRandom& random, const MixedShapes& shapes) {
+    AddMixedShapes(g, random, shapes);
+    g.AddPlane({0, -6, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0);
+    g.Build();
+}
+
 TEST(Geometry, OccludedAgreesWithIntersectOnAMixedScene) {
     Geometry g;
     TestRandom random(3);
-    AddMixedShapes(g, random, {20, 0.2f, 1.0f, 60, 1.0f});
-    g.AddPlane({0, -6, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0);
-    g.Build();
+    BuildMixedSceneOverAFloor(g, random, {20, 0.2f, 1.0f, 60, 1.0f});
     int hits = 0;
     for (int i = 0; i < 3000; ++i) {
         const float tMax = i % 3 == 0 ? random.Uniform(0.5f, 8) : kInfinity;
@@ -571,9 +576,7 @@ TEST(Geometry, OccludedAgreesWithIntersectOnAMixedScene) {
 TEST(Geometry, IntersectPairGivesEachRayItsIntersectHit) {
     Geometry g;
     TestRandom random(5);
-    AddMixedShapes(g, random, {40, 0.2f, 1.0f, 300, 0.8f});
-    g.AddPlane({0, -6, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0);
-    g.Build();
+    BuildMixedSceneOverAFloor(g, random, {40, 0.2f, 1.0f, 300, 0.8f});
     const auto same = [](const SurfaceHit& x, const SurfaceHit& y) {
         return x.t == y.t && x.position == y.position && x.geometricNormal == y.geometricNormal &&
                x.shadingNormal == y.shadingNormal && x.uv == y.uv && x.material == y.material &&

@@ -241,6 +241,24 @@ TEST(RenderImage, OpaqueSurfaceBlocksLightEvenWhereGlassCoincidesWithIt) {
     EXPECT_LT(twins[40], 0.01f);
 }
 
+// The second tree of see-through primitives is memory the figures must show.
+TEST(RenderImage, GeometryFiguresCountTheSeeThroughTree) {
+    scene::Scene s = TopDown();
+    s.materials.push_back(Diffuse(0.8));
+    scene::Material glass = Diffuse(0.8);
+    glass.transparency = Vec3d(0.9);
+    s.materials.push_back(glass);
+    s.spheres.push_back({Vec3d(-1, 0.5, 0), 0.4, 0});
+    const World opaque = Build(s);
+    EXPECT_EQ(WorldGeometryStats(opaque).seeThroughPrimitives, 0u);
+    EXPECT_EQ(WorldGeometryStats(opaque).bvhBytes, opaque.geometry.Stats().bvhBytes);
+    s.spheres.push_back({Vec3d(1, 0.5, 0), 0.4, 1});
+    const World withGlass = Build(s);
+    const GeometryStats stats = WorldGeometryStats(withGlass);
+    EXPECT_EQ(stats.seeThroughPrimitives, 1u);
+    EXPECT_GT(stats.bvhBytes, withGlass.geometry.Stats().bvhBytes);
+}
+
 TEST(RenderImage, DepthZeroIsBlackAndDepthLimitsHold) {
     World world = Build(EveryFeature());
     RenderSettings s = Small(16, 12, 1);

@@ -128,4 +128,13 @@ Expected<World> BuildWorld(const scene::Scene& scene, scene::FileSource& files) 
     return world;
 }
 
+GeometryStats WorldGeometryStats(const World& world) {
+    GeometryStats stats = world.geometry.Stats();
+    const GeometryStats glass = world.seeThrough.Stats();
+    stats.seeThroughPrimitives = glass.primitives + glass.planes;
+    stats.bvhBytes += glass.bvhBytes;
+    stats.buildSeconds += glass.buildSeconds;
+    return stats;
+}
+
 }  // namespace rayfarm::render

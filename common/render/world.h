@@ -62,4 +62,7 @@ struct World {
 // BVH. Errors name the asset that failed.
 Expected<World> BuildWorld(const scene::Scene& scene, scene::FileSource& files);
 
+// The geometry's figures with the see-through tree's memory and build time added in.
+GeometryStats WorldGeometryStats(const World& world);
+
 }  // namespace rayfarm::render

@@ -91,6 +91,7 @@ TEST_F(Cli, RendersAndReportsRaysAsJson) {
     // The scene has no mirrors or glass: it traces no such rays.
     EXPECT_EQ(stats["rays"]["reflection"], 0);
     EXPECT_EQ(stats["rays"]["refraction"], 0);
+    EXPECT_EQ(stats["geometry"]["see_through_primitives"], 0);
     auto metadata = rayfarm::image::ReadMetadata(Path("a.png"));
     ASSERT_TRUE(metadata.ok()) << metadata.status().message();
     EXPECT_EQ(metadata->at("rayfarm:scene"), scene);
