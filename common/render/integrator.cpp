@@ -184,6 +184,10 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
             const Color visible = Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l,
                                                 lightDistance, occluder, rays);
             if (MaxComponent(visible) <= 0.0f) continue;
+            // A point light's hint is what blocked the last shadow ray towards it at this
+            // depth. Once a ray gets through, the next is most likely lit too, and testing
+            // the old blocker first would only cost it time: forget it (SPD teapot -7%).
+            if (point) occluder = Geometry::kNoOccluder;
             lightDiffuse += visible * cosine;
             if (hasSpecular) {
                 const float cosHalf = std::max(0.0f, glm::dot(nLight, glm::normalize(l + toViewer)));
