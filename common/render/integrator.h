@@ -45,8 +45,9 @@ private:
     // Whether hits need texture coordinates: only if some material has a texture.
     Geometry::HitUv hitUv_;
     // What last blocked each point light's shadow rays at each depth, tried first by the next
-    // one (neighbouring samples are mostly blocked by the same primitive). Only the time to the
-    // answer depends on it, so the order tiles and samples come in cannot change an image.
+    // one (neighbouring samples are mostly blocked by the same primitive), and forgotten when a
+    // ray gets through. Only the time to the answer depends on it, so the order tiles and
+    // samples come in cannot change an image.
     mutable std::vector<uint32_t> occluders_;
     // The camera rays of the pixel being sampled, made before any is traced.
     mutable std::vector<Ray> cameraRays_;
