@@ -459,6 +459,16 @@ void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello
         spdlog::warn("farm: render {}: {}", Short(renderId_), warning);
         warnings_.push_back(warning);
     }
+    // An older worker does not say; nothing to compare then.
+    if (!hello.math_variant().empty() && hello.math_variant() != net::MathVariant()) {
+        const std::string warning =
+            "worker " + w.stats.id + " on " + where + " runs the C library's " +
+            hello.math_variant() + " math code, this coordinator its " + net::MathVariant() +
+            " code: powf rounds differently in rare cases, so images may differ in the last bits "
+            "(deploy/README.md, \"Same build everywhere\")";
+        spdlog::warn("farm: render {}: {}", Short(renderId_), warning);
+        warnings_.push_back(warning);
+    }
     spdlog::info("farm: render {}: worker {} joined from {} ({} threads{})", Short(renderId_),
                  w.stats.id, where, hello.threads(), w.stats.local ? ", local" : "");
     joinOrder_.push_back(w.stats.id);

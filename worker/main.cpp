@@ -46,9 +46,10 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
     app.add_option("--cache", options.bundleCacheSize, "scene bundles kept across renders")
         ->check(CLI::Range(1, 1000));
-    // Hidden test hooks (empty group): fake another protocol version; slow every tile down;
-    // fail every tile.
+    // Hidden test hooks (empty group): fake another protocol version or math variant; slow
+    // every tile down; fail every tile.
     app.add_option("--test-protocol-version", options.protocolVersion)->group("");
+    app.add_option("--test-math-variant", options.mathVariant)->group("");
     app.add_option("--test-tile-delay-ms", options.tileDelayMs)->group("");
     app.add_flag("--test-fail-every-tile", options.failEveryTile)->group("");
     try {

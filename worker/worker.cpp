@@ -264,6 +264,7 @@ void Worker::Connect() {
     h->set_host(net::HostName());
     h->set_pid(int32_t(getpid()));
     h->set_threads(options_.threads);
+    h->set_math_variant(options_.mathVariant.empty() ? net::MathVariant() : options_.mathVariant);
     SendToCoordinator(hello);
     spdlog::debug("worker: hello sent to {}", options_.connect);
 }

@@ -12,6 +12,15 @@ namespace rayfarm::net {
 
 std::string BuildId() { return RAYFARM_GIT_REV; }
 
+std::string MathVariant() {
+#if defined(__x86_64__)
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2") ? "fma" : "sse2";
+#else
+    return "generic";
+#endif
+}
+
 std::string HostName() {
     std::array<char, 256> name{};
     if (gethostname(name.data(), name.size() - 1) != 0) return "unknown";
