@@ -162,26 +162,20 @@ TEST_F(FarmFaultsTest, SameSceneTwiceShipsTheBundleOnce) {
 TEST_F(FarmFaultsTest, WorkerOfAnotherMathVariantIsWarnedAboutNamingBoth) {
     const std::string endpoint = dir_.Endpoint("remote.ipc");
     const std::string other = net::MathVariant() == "fma" ? "sse2" : "fma";
-    auto worker = StartWorker(endpoint, {"--test-math-variant", other});
+    // Two workers: one claims the other variant, one is as this machine (no warning for it).
+    auto claiming = StartWorker(endpoint, {"--test-math-variant", other});
+    auto plain = StartWorker(endpoint);
     FarmOptions options = TestOptions();
     options.listen = endpoint;
+    options.waitForWorkers = 2;  // both have joined, and been checked, before any tile
     Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
+    EXPECT_EQ(farm->workers.size(), 2u);
     EXPECT_TRUE(SameBytes(farm->image, *local_));  // the same machine, whatever it claims
     ASSERT_EQ(farm->warnings.size(), 1u);
     const std::string& warning = farm->warnings[0];
     EXPECT_NE(warning.find(other + " math code"), std::string::npos) << warning;
     EXPECT_NE(warning.find("its " + net::MathVariant() + " code"), std::string::npos) << warning;
-}
-
-TEST_F(FarmFaultsTest, WorkerOfTheSameMathVariantIsNotWarnedAbout) {
-    const std::string endpoint = dir_.Endpoint("remote.ipc");
-    auto worker = StartWorker(endpoint);
-    FarmOptions options = TestOptions();
-    options.listen = endpoint;
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
-    ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(farm->warnings.empty()) << farm->warnings[0];
 }
 
 TEST_F(FarmFaultsTest, OtherProtocolVersionIsRefusedNamingBothVersions) {
