@@ -452,22 +452,24 @@ void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello
     w.stats.threads = hello.threads();
     w.stats.local = hello.host() == net::HostName() && local_.Owns(pid_t(hello.pid()));
     w.stats.state = "working";
-    if (hello.build_id() != net::BuildId()) {
-        const std::string warning = "worker " + w.stats.id + " on " + where + " runs build " +
-                                    hello.build_id() + ", this coordinator build " +
-                                    net::BuildId() + ": images may differ in the last bits";
+    // What may make this worker's samples differ from the coordinator's own in the last bits:
+    // logged, and listed in the render's warnings.
+    const auto warnDiffers = [&](const std::string& what) {
+        const std::string warning = "worker " + w.stats.id + " on " + where + " " + what +
+                                    ": images may differ in the last bits";
         spdlog::warn("farm: render {}: {}", Short(renderId_), warning);
         warnings_.push_back(warning);
+    };
+    if (hello.build_id() != net::BuildId()) {
+        warnDiffers("runs build " + hello.build_id() + ", this coordinator build " +
+                    net::BuildId());
     }
     // An older worker does not say; nothing to compare then.
     if (!hello.math_variant().empty() && hello.math_variant() != net::MathVariant()) {
-        const std::string warning =
-            "worker " + w.stats.id + " on " + where + " runs the C library's " +
-            hello.math_variant() + " math code, this coordinator its " + net::MathVariant() +
-            " code: powf rounds differently in rare cases, so images may differ in the last bits "
-            "(deploy/README.md, \"Same build everywhere\")";
-        spdlog::warn("farm: render {}: {}", Short(renderId_), warning);
-        warnings_.push_back(warning);
+        warnDiffers("runs the C library's " + hello.math_variant() +
+                    " math code, this coordinator its " + net::MathVariant() +
+                    " code, and powf rounds differently in rare cases (deploy/README.md, "
+                    "\"Same build everywhere\")");
     }
     spdlog::info("farm: render {}: worker {} joined from {} ({} threads{})", Short(renderId_),
                  w.stats.id, where, hello.threads(), w.stats.local ? ", local" : "");

@@ -20,9 +20,9 @@ struct WorkerOptions {
     double maxBackoffSeconds = 16;
     size_t bundleCacheSize = 4;  // scene bundles kept by hash across renders
     // Test hooks (hidden flags): speak another protocol version, or claim another math
-    // variant (net::MathVariant) in the hello; sleep after every tile so a
-    // fault can be injected while a render is surely under way (a huge delay makes a straggler
-    // that still heartbeats; a CancelTile or a stop ends the sleep); fail every tile.
+    // variant (net::MathVariant) in the hello; sleep after every tile so a fault can be
+    // injected while a render is surely under way (a huge delay makes a straggler that still
+    // heartbeats; a CancelTile or a stop ends the sleep); fail every tile.
     uint32_t protocolVersion = net::kProtocolVersion;
     std::string mathVariant;  // empty: this machine's (net::MathVariant)
     int tileDelayMs = 0;

@@ -14,9 +14,9 @@ inline constexpr uint32_t kProtocolVersion = 1;
 std::string BuildId();
 
 // Which code the C library runs its math functions with on this machine: "fma" where the CPU
-// has FMA and AVX2 (glibc then picks its FMA variants of powf, expf, sinf and others), else
-// "sse2"; "generic" off x86-64. Variants round differently in rare cases (powf: one result in
-// 84 million, deploy/README.md), so a farm of mixed variants is warned about, as for builds.
+// has FMA and AVX2 (glibc then picks its FMA variants, powf's among them), else "sse2";
+// "generic" off x86-64. The variants round differently in rare cases (powf: one result in 84
+// million, deploy/README.md), so a farm of mixed variants is warned about, as for builds.
 std::string MathVariant();
 
 // This machine's host name, for logs and stats ("unknown" if it cannot be read).
