@@ -106,6 +106,15 @@ public:
             }
         }
     }
+    // Calls leaf(first, count) for each leaf in the order RemapLeaves visits them.
+    template <typename Visit>
+    void ForEachLeaf(Visit&& visit) const {
+        for (const WideBvhNode& node : wide_) {
+            for (int i = 0; i < kBvhWidth; ++i) {
+                if (node.count[i] > 0) visit(node.child[i], uint32_t(node.count[i]));
+            }
+        }
+    }
     int Depth() const { return depth_; }
 
     // Calls leaf(first, count, tMax) for every leaf whose box the ray enters with t in

@@ -1,6 +1,7 @@
 #include "common/render/geometry.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -30,6 +31,9 @@ constexpr uint32_t kSphereBlockFlag = 1u << 30;
 constexpr uint32_t kReferenceMask = kSphereBlockFlag - 1;
 
 uint32_t Tag(Kind kind, uint32_t index) { return uint32_t(kind) << kKindShift | index; }
+
+// How a leaf's primitives are laid out for the intersectors.
+enum class LeafLayout { kTriangleBlocks, kSphereBlocks, kRecords };
 
 // One bounded primitive in BVH leaf order: its shape, copied out of its arrays so that a leaf's
 // primitives sit together in memory, and which primitive it is. Nine floats hold a triangle's
@@ -141,6 +145,13 @@ struct Geometry::Impl {
                                    [](uint32_t t, const Mesh& m) { return t < m.firstTriangle; });
         return *(it - 1);
     }
+
+    std::array<Vec3, 3> TriangleVertices(uint32_t triangle) const {
+        const Mesh& mesh = MeshOf(triangle);
+        const uint32_t* v = &mesh.indices[3 * size_t(triangle - mesh.firstTriangle)];
+        return {mesh.positions[v[0]], mesh.positions[v[1]], mesh.positions[v[2]]};
+    }
+    PrimitiveRecord RecordOf(uint32_t tagged) const;
 
     struct Nearest;
     class NearestLeaf;
@@ -300,89 +311,122 @@ void Geometry::Build() {
     g.bvh.ReleaseBinaryNodes();  // the traversal reads only the wide tree
     bounds = {};
 
-    std::vector<PrimitiveRecord> inLeafOrder(order.size());
-    for (size_t i = 0; i < order.size(); ++i) {
-        PrimitiveRecord& r = inLeafOrder[i];
-        r.tagged = tags[order[i]];
-        const uint32_t index = r.Index();
-        switch (r.GetKind()) {
-            case Kind::kSphere: {
-                const SphereShape& s = g.spheres[index];
-                r.Set(0, s.center);
-                r.data[3] = s.radius;
-                std::fill(r.data + 4, r.data + 9, 0.0f);
-                break;
-            }
-            case Kind::kTriangle: {
-                const Impl::Mesh& mesh = g.MeshOf(index);
-                const uint32_t* v = &mesh.indices[3 * size_t(index - mesh.firstTriangle)];
-                for (int k = 0; k < 3; ++k) r.Set(3 * k, mesh.positions[v[k]]);
-                break;
-            }
-            case Kind::kCone: {
-                const ConeShape& s = g.cones[index];
-                r.Set(0, s.base);
-                r.data[3] = s.length;
-                r.Set(4, s.axis);
-                r.data[7] = s.baseRadius;
-                r.data[8] = s.apexRadius;
-                break;
-            }
+    // Each leaf becomes triangle blocks, sphere blocks or records, read straight from the
+    // shapes' arrays. The arrays are counted first and allocated once at their size. Before,
+    // every primitive was first copied in leaf order, and the blocks were grown by doubling,
+    // then shrunk: copied about twice, their fresh pages faulted in each time. That made the
+    // layout cost three quarters as much as building the tree (1.3M triangles; bench/NOTES.md,
+    // change 30).
+    const auto kindAt = [&](uint32_t i) { return Kind(tags[order[i]] >> kKindShift); };
+    const auto layoutOf = [&](uint32_t first, uint32_t count) {
+        const Kind kind = kindAt(first);
+        for (uint32_t i = first + 1; i < first + count; ++i) {
+            if (kindAt(i) != kind) return LeafLayout::kRecords;
         }
-    }
+        return kind == Kind::kTriangle ? LeafLayout::kTriangleBlocks
+               : kind == Kind::kSphere ? LeafLayout::kSphereBlocks
+                                       : LeafLayout::kRecords;
+    };
+    size_t triangleBlocks = 0, sphereBlocks = 0, records = 0;
+    g.bvh.ForEachLeaf([&](uint32_t first, uint32_t count) {
+        const size_t blocksOfFour = (count + 3) / 4;
+        switch (layoutOf(first, count)) {
+            case LeafLayout::kTriangleBlocks:
+                triangleBlocks += blocksOfFour;
+                break;
+            case LeafLayout::kSphereBlocks:
+                sphereBlocks += blocksOfFour;
+                break;
+            case LeafLayout::kRecords:
+                records += count;
+                break;
+        }
+    });
+    g.blocks.reserve(triangleBlocks);
+    g.sphereBlocks.reserve(sphereBlocks);
+    g.records.reserve(records);
+
     // Lay each leaf out for its intersector and point the tree at it.
     g.bvh.RemapLeaves([&](uint32_t first, uint32_t count) -> uint32_t {
-        const auto all = [&](Kind kind) {
-            for (uint32_t i = first; i < first + count; ++i) {
-                if (inLeafOrder[i].GetKind() != kind) return false;
-            }
-            return true;
-        };
-        if (all(Kind::kTriangle)) {
-            const uint32_t reference = uint32_t(g.blocks.size()) | kTriangleBlockFlag;
-            for (uint32_t j = 0; j < count; j += 4) {
-                TriangleBlock block{};
-                for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
-                    const PrimitiveRecord& r = inLeafOrder[first + j + lane];
-                    for (int vertex = 0; vertex < 3; ++vertex) {
-                        for (int axis = 0; axis < 3; ++axis) {
-                            block.p[vertex][axis][lane] = r.data[3 * vertex + axis];
+        switch (layoutOf(first, count)) {
+            case LeafLayout::kTriangleBlocks: {
+                const uint32_t reference = uint32_t(g.blocks.size()) | kTriangleBlockFlag;
+                for (uint32_t j = 0; j < count; j += 4) {
+                    TriangleBlock& block = g.blocks.emplace_back();
+                    for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
+                        const uint32_t triangle = tags[order[first + j + lane]] & kIndexMask;
+                        const std::array<Vec3, 3> p = g.TriangleVertices(triangle);
+                        for (int vertex = 0; vertex < 3; ++vertex) {
+                            for (int axis = 0; axis < 3; ++axis) {
+                                block.p[vertex][axis][lane] = p[vertex][axis];
+                            }
                         }
+                        block.triangle[lane] = triangle;
                     }
-                    block.triangle[lane] = r.Index();
                 }
-                g.blocks.push_back(block);
+                return reference;
             }
-            return reference;
-        }
-        if (all(Kind::kSphere)) {
-            const uint32_t reference = uint32_t(g.sphereBlocks.size()) | kSphereBlockFlag;
-            for (uint32_t j = 0; j < count; j += 4) {
-                SphereBlock block{};
-                for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
-                    const PrimitiveRecord& r = inLeafOrder[first + j + lane];
-                    for (int axis = 0; axis < 3; ++axis) block.center[axis][lane] = r.data[axis];
-                    block.radius[lane] = r.data[3];
-                    block.sphere[lane] = r.Index();
+            case LeafLayout::kSphereBlocks: {
+                const uint32_t reference = uint32_t(g.sphereBlocks.size()) | kSphereBlockFlag;
+                for (uint32_t j = 0; j < count; j += 4) {
+                    SphereBlock& block = g.sphereBlocks.emplace_back();
+                    for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
+                        const uint32_t sphere = tags[order[first + j + lane]] & kIndexMask;
+                        const SphereShape& s = g.spheres[sphere];
+                        for (int axis = 0; axis < 3; ++axis) {
+                            block.center[axis][lane] = s.center[axis];
+                        }
+                        block.radius[lane] = s.radius;
+                        block.sphere[lane] = sphere;
+                    }
                 }
-                g.sphereBlocks.push_back(block);
+                return reference;
             }
-            return reference;
+            case LeafLayout::kRecords:
+                break;
         }
         const uint32_t reference = uint32_t(g.records.size());
-        g.records.insert(g.records.end(), inLeafOrder.begin() + first,
-                         inLeafOrder.begin() + first + count);
+        for (uint32_t i = first; i < first + count; ++i) {
+            g.records.push_back(g.RecordOf(tags[order[i]]));
+        }
         return reference;
     });
+    RAYFARM_CHECK(g.blocks.size() == triangleBlocks && g.sphereBlocks.size() == sphereBlocks &&
+                  g.records.size() == records);
     RAYFARM_CHECK(g.blocks.size() <= kReferenceMask && g.sphereBlocks.size() <= kReferenceMask &&
                   g.records.size() <= kReferenceMask);
-    g.records.shrink_to_fit();
-    g.blocks.shrink_to_fit();
-    g.sphereBlocks.shrink_to_fit();
     g.FillOpaqueMasks();
     g.boundedInBvh = order.size();
     g.built = true;
     g.buildSeconds = stopwatch.Seconds();
+}
+
+// A bounded primitive's shape copied into a record, with the same floats as its own array.
+PrimitiveRecord Geometry::Impl::RecordOf(uint32_t tagged) const {
+    PrimitiveRecord r{};
+    r.tagged = tagged;
+    const uint32_t index = r.Index();
+    switch (r.GetKind()) {
+        case Kind::kSphere:
+            r.Set(0, spheres[index].center);
+            r.data[3] = spheres[index].radius;
+            break;
+        case Kind::kTriangle: {
+            const std::array<Vec3, 3> p = TriangleVertices(index);
+            for (int k = 0; k < 3; ++k) r.Set(3 * k, p[k]);
+            break;
+        }
+        case Kind::kCone: {
+            const ConeShape& s = cones[index];
+            r.Set(0, s.base);
+            r.data[3] = s.length;
+            r.Set(4, s.axis);
+            r.data[7] = s.baseRadius;
+            r.data[8] = s.apexRadius;
+            break;
+        }
+    }
+    return r;
 }
 
 void Geometry::Impl::FillTriangleHit(uint32_t triangle, const TriangleHit& th, const Ray& ray,
