@@ -74,7 +74,7 @@ struct BinMapping {
 
 class Builder {
 public:
-    Builder(std::vector<BuildItem>& items, std::vector<BvhNode>& nodes,
+    Builder(util::LargeVector<BuildItem>& items, util::LargeVector<BvhNode>& nodes,
             const BvhBuildOptions& options)
         : items_(items), nodes_(nodes), options_(options) {}
 
@@ -252,15 +252,15 @@ private:
     }
 
     std::array<std::array<Bin, kMaxBins>, 3> bins_;  // FindSahSplit's scratch
-    std::vector<BuildItem>& items_;
-    std::vector<BvhNode>& nodes_;
+    util::LargeVector<BuildItem>& items_;
+    util::LargeVector<BvhNode>& nodes_;
     const BvhBuildOptions& options_;
     int depth_ = 0;
 };
 
 }  // namespace
 
-std::vector<uint32_t> Bvh::Build(const std::vector<Bounds3>& bounds,
+std::vector<uint32_t> Bvh::Build(std::span<const Bounds3> bounds,
                                  const BvhBuildOptions& options) {
     RAYFARM_CHECK(options.bins >= 2 && options.bins <= kMaxBins);
     RAYFARM_CHECK(options.maxLeafPrimitives >= 1 && options.maxLeafPrimitives <= 0xffff);
@@ -271,7 +271,7 @@ std::vector<uint32_t> Bvh::Build(const std::vector<Bounds3>& bounds,
     depth_ = 0;
     if (bounds.empty()) return {};
 
-    std::vector<BuildItem> items(bounds.size());
+    util::LargeVector<BuildItem> items(bounds.size());
     for (size_t i = 0; i < bounds.size(); ++i) {
         RAYFARM_CHECK(!bounds[i].Empty());
         items[i] = {bounds[i].lower, uint32_t(i), bounds[i].upper};

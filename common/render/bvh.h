@@ -21,6 +21,7 @@
 // lower tMax (nearest hit) or stop the traversal (any hit).
 
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -35,6 +36,7 @@
 #include "common/geometry/bounds.h"
 #include "common/geometry/ray.h"
 #include "common/render/traversal_simd.h"
+#include "common/util/huge_page_allocator.h"
 
 namespace rayfarm::render {
 
@@ -86,12 +88,12 @@ public:
     // primitive bounds[order[i]]. Every box must be non-empty and finite (the caller leaves
     // out primitives that can never be hit). Deterministic: the same boxes in the same order
     // give the same tree.
-    std::vector<uint32_t> Build(const std::vector<Bounds3>& bounds,
+    std::vector<uint32_t> Build(std::span<const Bounds3> bounds,
                                 const BvhBuildOptions& options = {});
 
     // The binary tree as built, for inspection; empty after ReleaseBinaryNodes.
-    const std::vector<BvhNode>& Nodes() const { return nodes_; }
-    const std::vector<WideBvhNode>& WideNodes() const { return wide_; }
+    const util::LargeVector<BvhNode>& Nodes() const { return nodes_; }
+    const util::LargeVector<WideBvhNode>& WideNodes() const { return wide_; }
     // Frees the binary tree, which the traversal does not use.
     void ReleaseBinaryNodes() { nodes_ = {}; }
     Bounds3 RootBounds() const { return rootBounds_; }
@@ -176,8 +178,8 @@ private:
                                                               float& tMaxB, LeafB& leafB) const;
 #endif
 
-    std::vector<BvhNode> nodes_;
-    std::vector<WideBvhNode> wide_;
+    util::LargeVector<BvhNode> nodes_;
+    util::LargeVector<WideBvhNode> wide_;
     Bounds3 rootBounds_;
     int depth_ = 0;
     TraversalSimd simd_ = DefaultTraversalSimd();

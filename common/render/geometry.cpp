@@ -14,6 +14,7 @@
 #include "common/render/triangle.h"
 #include "common/render/triangle4.h"
 #include "common/util/check.h"
+#include "common/util/huge_page_allocator.h"
 #include "common/util/stopwatch.h"
 
 namespace rayfarm::render {
@@ -113,9 +114,9 @@ struct Geometry::Impl {
     Bvh bvh;
     // Leaves of triangles only are TriangleBlocks and leaves of spheres only SphereBlocks,
     // tested four at a time; any other leaf keeps its primitives as records, in leaf order.
-    std::vector<TriangleBlock> blocks;
-    std::vector<SphereBlock> sphereBlocks;
-    std::vector<PrimitiveRecord> records;
+    util::LargeVector<TriangleBlock> blocks;
+    util::LargeVector<SphereBlock> sphereBlocks;
+    util::LargeVector<PrimitiveRecord> records;
     size_t boundedInBvh = 0;
     // Set by MarkSeeThrough. Only if some primitive is see-through, Build fills the masks of
     // opaque lanes (bit i for lane i) parallel to blocks, sphereBlocks and records.
@@ -275,8 +276,8 @@ void Geometry::Build() {
 
     // Primitives that can never be hit (no area, non-finite) stay out of the tree, so that
     // every box is finite; their ids stay reserved.
-    std::vector<Bounds3> bounds;
-    std::vector<uint32_t> tags;
+    util::LargeVector<Bounds3> bounds;
+    util::LargeVector<uint32_t> tags;
     bounds.reserve(g.TotalBounded());
     tags.reserve(g.TotalBounded());
     const auto add = [&](const Bounds3& b, Kind kind, uint32_t index) {
