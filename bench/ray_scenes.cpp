@@ -9,6 +9,7 @@
 
 #include "common/geometry/bounds.h"
 #include "common/geometry/frame.h"
+#include "common/render/ray_offset.h"
 #include "common/util/rng.h"
 
 namespace rayfarm::bench {

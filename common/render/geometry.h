@@ -101,9 +101,4 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
-// Moves a ray origin off the surface at `p` with geometric normal `n`, to the side `direction`
-// points to, by an amount that scales with the magnitude of p's coordinates (integer ULP
-// steps, after Wächter and Binder, Ray Tracing Gems ch. 6), so it works at any scene scale.
-Vec3 OffsetRayOrigin(const Vec3& p, const Vec3& n, const Vec3& direction);
-
 }  // namespace rayfarm::render

@@ -6,6 +6,7 @@
 #include "common/geometry/frame.h"
 #include "common/render/lobe.h"
 #include "common/render/optics.h"
+#include "common/render/ray_offset.h"
 
 namespace rayfarm::render {
 namespace {

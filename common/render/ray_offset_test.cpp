@@ -1,3 +1,5 @@
+#include "common/render/ray_offset.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/render/geometry.h"
+#include "common/render/ray_offset.h"
 #include "common/render/texture.h"
 #include "common/util/rng.h"
 #include "tests/stability/stability_util.h"

@@ -1,12 +1,18 @@
+#pragma once
+
 #include <algorithm>
 #include <bit>
-#include <cmath>
 #include <cstdint>
 
-#include "common/render/geometry.h"
+#include "common/geometry/vec.h"
 
 namespace rayfarm::render {
 
+// Moves a ray origin off the surface at `p` with geometric normal `n`, to the side `direction`
+// points to, by an amount that scales with the magnitude of p's coordinates (integer ULP
+// steps), so it works at any scene scale. Inline, because every shadow, mirror and refraction
+// ray starts here: out of line it was 4% of SPD mount's profile (bench/NOTES.md, change 32).
+//
 // After Wächter and Binder, "A Fast and Robust Method for Avoiding Self-Intersection" (Ray
 // Tracing Gems, ch. 6). A computed hit point is off the true surface by a few ulps of its
 // coordinates, so each coordinate moves by a number of ulps proportional to the normal's
@@ -18,7 +24,7 @@ namespace rayfarm::render {
 // unit size. We scale both by the point's largest coordinate, which gives exactly their method
 // for a point of magnitude 1 and makes it scale-free: a 1e-4 scene gets offsets 1e-4 times as
 // large, instead of 1.5e-5 (a sizeable fraction of every object in it).
-Vec3 OffsetRayOrigin(const Vec3& p, const Vec3& n, const Vec3& direction) {
+inline Vec3 OffsetRayOrigin(const Vec3& p, const Vec3& n, const Vec3& direction) {
     constexpr float kIntScale = 256.0f;           // ulps per unit of normal
     constexpr float kOriginFraction = 1.0f / 32;  // "close to 0", relative to the point's size
     constexpr float kFloatScale = 1.0f / 65536;   // the step there, relative to the point's size
