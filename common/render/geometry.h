@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "common/geometry/bounds.h"
@@ -92,6 +93,20 @@ public:
     // so), kOpen if none does. The hint works as for Occluded.
     enum class Shadow { kOpen, kSeeThrough, kBlocked };
     Shadow ShadowOf(const Ray& ray, uint32_t& occluder) const;
+
+    // Where a ray crosses a surface: for filtering a shadow ray through see-through ones.
+    struct Crossing {
+        float t = 0;
+        uint32_t primitive = 0;  // SurfaceHit::primitive's id
+        uint32_t material = 0;
+    };
+    // Whether the built tree holds spheres only (no triangles, cones or planes), the shapes
+    // SphereCrossings answers for.
+    bool SpheresOnly() const;
+    // Every root with t in (0, ray.tMax) of every sphere, nearest first (equal t: lower id
+    // first), in `out`; the nearest out.size() of them if there are more. Returns how many.
+    // Only where SpheresOnly.
+    size_t SphereCrossings(const Ray& ray, std::span<Crossing> out) const;
 
     Bounds3 BoundedExtent() const;  // of all bounded primitives
     GeometryStats Stats() const;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "common/render/sphere.h"
 #include "common/util/rng.h"
 
 namespace rayfarm::render {
@@ -641,6 +642,73 @@ TEST(Geometry, OccludedWithAHintGivesTheSameAnswer) {
     EXPECT_GT(occluded, 2000);
     // The cache earns its keep: consecutive shadow rays are often blocked by the same one.
     EXPECT_GT(sameOccluderAgain, occluded / 10);
+}
+
+// Shadow rays through glass spheres take every crossing from one query. It must be every
+// root of every sphere on the segment, nearest first, as a brute-force scan finds them.
+TEST(Geometry, SphereCrossingsAreEveryRootOnTheSegmentNearestFirst) {
+    TestRandom random(77);
+    std::vector<SphereShape> spheres;
+    Geometry g;
+    for (uint32_t i = 0; i < 400; ++i) {  // overlapping, nested and apart: a tree of many leaves
+        spheres.push_back({random.InBox(-10, 10), random.Uniform(0.2f, 3.0f)});
+        g.AddSphere(spheres.back().center, spheres.back().radius, i % 5);
+    }
+    g.Build();
+    ASSERT_TRUE(g.SpheresOnly());
+    int crossedMany = 0;
+    for (int r = 0; r < 2000; ++r) {
+        const Ray ray = MakeRay(random.InBox(-12, 12), random.UnitVector(), random.Uniform(1, 40));
+        std::vector<Geometry::Crossing> expected;
+        for (uint32_t i = 0; i < spheres.size(); ++i) {
+            float t[2];
+            const int roots = SphereRoots(spheres[i], ray.origin, ray.direction, ray.tMax, t);
+            for (int k = 0; k < roots; ++k) expected.push_back({t[k], i, i % 5});
+        }
+        std::stable_sort(expected.begin(), expected.end(), [](const auto& a, const auto& b) {
+            return a.t < b.t || (a.t == b.t && a.primitive < b.primitive);
+        });
+        crossedMany += expected.size() > 4;
+        for (const size_t room : {size_t(64), size_t(3)}) {  // 3: only the nearest are kept
+            std::vector<Geometry::Crossing> found(room);
+            const size_t count = g.SphereCrossings(ray, found);
+            ASSERT_EQ(count, std::min(room, expected.size())) << "ray " << r;
+            for (size_t k = 0; k < count; ++k) {
+                ASSERT_EQ(found[k].t, expected[k].t) << "ray " << r << " crossing " << k;
+                ASSERT_EQ(found[k].primitive, expected[k].primitive) << "ray " << r;
+                ASSERT_EQ(found[k].material, expected[k].material) << "ray " << r;
+            }
+        }
+    }
+    EXPECT_GT(crossedMany, 100);  // the scene is dense enough to test the order
+}
+
+TEST(Geometry, SphereCrossingsOfOneSurfaceTwiceComeInIdOrder) {
+    Geometry g;
+    g.AddSphere({0, 0, 0}, 1, 4);  // two materials on the very same surface
+    g.AddSphere({0, 0, 0}, 1, 9);
+    g.Build();
+    Geometry::Crossing found[8];
+    ASSERT_EQ(g.SphereCrossings(MakeRay({0, 0, -5}, {0, 0, 1}), found), 4u);
+    EXPECT_EQ(found[0].t, found[1].t);
+    EXPECT_EQ(found[0].material, 4u);
+    EXPECT_EQ(found[1].material, 9u);
+    EXPECT_LT(found[1].t, found[2].t);
+    // From inside, only the far side; the segment ends before it, nothing.
+    EXPECT_EQ(g.SphereCrossings(MakeRay({0, 0, 0}, {1, 0, 0}), found), 2u);
+    EXPECT_EQ(g.SphereCrossings(MakeRay({0, 0, 0}, {1, 0, 0}, 0.5f), found), 0u);
+}
+
+TEST(Geometry, SpheresOnlyIsFalseWithAnyOtherShape) {
+    Geometry spheres, withPlane, withTriangle, empty;
+    for (Geometry* g : {&spheres, &withPlane, &withTriangle}) g->AddSphere({0, 0, 0}, 1, 0);
+    withPlane.AddPlane({0, -2, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0);
+    withTriangle.AddMesh({{0, 0, 3}, {1, 0, 3}, {0, 1, 3}}, {}, {}, {0, 1, 2}, 0);
+    for (Geometry* g : {&spheres, &withPlane, &withTriangle}) g->Build();
+    EXPECT_TRUE(spheres.SpheresOnly());
+    EXPECT_FALSE(withPlane.SpheresOnly());
+    EXPECT_FALSE(withTriangle.SpheresOnly());
+    EXPECT_FALSE(empty.SpheresOnly());  // never built: the walk handles it
 }
 
 // Marked see-through, material 1's primitives no longer occlude: Occluded answers as a

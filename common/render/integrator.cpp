@@ -1,6 +1,7 @@
 #include "common/render/integrator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "common/geometry/frame.h"
@@ -111,9 +112,27 @@ Color Integrator::Transmittance(const Vec3& origin, const Vec3& direction, float
             break;
     }
 
-    // Lighter shadows: walk through the see-through surfaces, each one filtering the light.
-    Color transmittance(1.0f);
+    // Lighter shadows: each crossing of a see-through surface filters the light.
     constexpr int kMaxCrossings = 64;
+    Color transmittance(1.0f);
+    if (world_.seeThrough.SpheresOnly()) {
+        // A sphere's crossings are its roots on this one segment, all found by one query and
+        // taken nearest first: the walk's crossings in the walk's order, without a query, a
+        // surface and a new origin for each (on SPD mount's four glass spheres the walk was
+        // 17% of the render; bench/NOTES.md, change 33). Exact where the walk is not: its
+        // step past a crossing can pass over a surface just beyond, as where two spheres
+        // touch (mount: 12 pixels in 262144 differ, by at most 1/255).
+        std::array<Geometry::Crossing, kMaxCrossings> crossings;
+        const size_t count = world_.seeThrough.SphereCrossings(ray, crossings);
+        for (size_t i = 0; i < count; ++i) {
+            transmittance *= world_.materials[crossings[i].material].transparency;
+            if (MaxComponent(transmittance) <= 0.0f) return Color(0.0f);
+        }
+        rays.shadow += count;  // the segments between crossings, as the walk counts them
+        return transmittance;
+    }
+    // Other shapes: walk from crossing to crossing. A mesh's ray through an edge hits both
+    // triangles at one t; stepping past the first crossing counts that edge once.
     for (int crossing = 0; crossing < kMaxCrossings; ++crossing) {
         SurfaceHit hit;  // only its material and surface; transparency is never textured
         if (!world_.seeThrough.Intersect(ray, hit, Geometry::HitUv::kSkip)) return transmittance;

@@ -20,35 +20,40 @@ inline Bounds3 SphereBounds(const SphereShape& s) {
     return {s.center - Vec3(s.radius), s.center + Vec3(s.radius)};
 }
 
-// The smallest root t of |o + t d - c| = r with t in (0, tMax); false if there is none.
-// Follows Haines et al., "Precision Improvements for Ray/Sphere Intersection" (Ray Tracing
-// Gems, ch. 7): everything is relative to the centre; the discriminant is computed as
-// a (r^2 - |f - (b/a) d|^2), whose squared length is of the ray's distance from the centre
-// rather than the difference of two large squares; and the two roots come from the
-// cancellation-free pair q / a and c / q. A ray starting inside finds the far side.
-inline bool IntersectSphere(const SphereShape& s, const Vec3& origin, const Vec3& direction,
-                            float tMax, float& tHit) {
+// The roots t of |o + t d - c| = r with t in (0, tMax), nearest first, in `t`; returns how
+// many (0, 1 or 2). Follows Haines et al., "Precision Improvements for Ray/Sphere
+// Intersection" (Ray Tracing Gems, ch. 7): everything is relative to the centre; the
+// discriminant is computed as a (r^2 - |f - (b/a) d|^2), whose squared length is of the ray's
+// distance from the centre rather than the difference of two large squares; and the two roots
+// come from the cancellation-free pair q / a and c / q. A ray starting inside has one root,
+// the far side.
+inline int SphereRoots(const SphereShape& s, const Vec3& origin, const Vec3& direction, float tMax,
+                       float (&t)[2]) {
     const Vec3 f = origin - s.center;
     const float a = glm::dot(direction, direction);
     const float b = glm::dot(f, direction);  // half the usual b
     const float c = glm::dot(f, f) - s.radius * s.radius;
     const Vec3 l = f - (b / a) * direction;  // from the centre to the ray's closest point
     const float discriminant = a * (s.radius * s.radius - glm::dot(l, l));
-    if (!(discriminant >= 0.0f)) return false;  // also rejects NaN from a zero direction
+    if (!(discriminant >= 0.0f)) return 0;  // also rejects NaN from a zero direction
     const float q = -b - std::copysign(std::sqrt(discriminant), b);
-    if (q == 0.0f) return false;  // tangent exactly at the origin: no root in (0, tMax)
+    if (q == 0.0f) return 0;  // tangent exactly at the origin: no root in (0, tMax)
     float t0 = c / q;
     float t1 = q / a;
     if (t0 > t1) std::swap(t0, t1);
-    if (t0 > 0.0f && t0 < tMax) {
-        tHit = t0;
-        return true;
-    }
-    if (t1 > 0.0f && t1 < tMax) {
-        tHit = t1;
-        return true;
-    }
-    return false;
+    int count = 0;
+    if (t0 > 0.0f && t0 < tMax) t[count++] = t0;
+    if (t1 > 0.0f && t1 < tMax) t[count++] = t1;
+    return count;
+}
+
+// The smallest root with t in (0, tMax); false if there is none.
+inline bool IntersectSphere(const SphereShape& s, const Vec3& origin, const Vec3& direction,
+                            float tMax, float& tHit) {
+    float t[2];
+    if (SphereRoots(s, origin, direction, tMax, t) == 0) return false;
+    tHit = t[0];
+    return true;
 }
 
 struct SphereSurface {
