@@ -199,23 +199,39 @@ void PrintBuildHeader(bool embree) {
     std::printf("\n");
 }
 
-void RunScene(const BenchScene& scene, const Options& options, Summary& summary) {
-    render::Geometry geometry;
-    scene.AddTo(geometry);
-    timespec start{}, end{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &start);
-    geometry.Build();
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &end);
-    render::GeometryStats stats = geometry.Stats();
-    // CPU time like Embree's (see EmbreeTracer); Stats() has the wall-clock time.
-    stats.buildSeconds =
-        double(end.tv_sec - start.tv_sec) + 1e-9 * double(end.tv_nsec - start.tv_nsec);
-    const size_t primitives = scene.Primitives();
+double ProcessCpuSeconds() {
+    timespec now{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+    return double(now.tv_sec) + 1e-9 * double(now.tv_nsec);
+}
 
+void RunScene(const BenchScene& scene, const Options& options, Summary& summary) {
+    // Builds are timed like the rays: --reps of each, rayfarm's and Embree's in turn, medians.
+    // One build of each moved by up to 1.5x with what the process had allocated and freed
+    // before it (fresh pages fault, reused ones do not). The last ones trace the rays.
+    render::Geometry geometry;
+    std::vector<double> buildSeconds, embreeBuildSeconds;
 #ifdef RAYFARM_BENCH_EMBREE
     std::unique_ptr<EmbreeTracer> embree;
-    if (options.embree) embree = std::make_unique<EmbreeTracer>(scene, options.embreeConfig);
 #endif
+    for (int rep = 0; rep < options.reps; ++rep) {
+        geometry = render::Geometry();
+        scene.AddTo(geometry);
+        // CPU time like Embree's (see EmbreeTracer); Stats() has the wall-clock time.
+        const double start = ProcessCpuSeconds();
+        geometry.Build();
+        buildSeconds.push_back(ProcessCpuSeconds() - start);
+#ifdef RAYFARM_BENCH_EMBREE
+        if (options.embree) {
+            embree.reset();
+            embree = std::make_unique<EmbreeTracer>(scene, options.embreeConfig);
+            embreeBuildSeconds.push_back(embree->BuildSeconds());
+        }
+#endif
+    }
+    render::GeometryStats stats = geometry.Stats();
+    stats.buildSeconds = Median(buildSeconds);
+    const size_t primitives = scene.Primitives();
     const bool withEmbree = options.embree && RAYFARM_HAVE_EMBREE;
 
     std::printf("\n### %s\n", scene.name.c_str());
@@ -225,9 +241,10 @@ void RunScene(const BenchScene& scene, const Options& options, Summary& summary)
                 stats.bvhNodes);
 #ifdef RAYFARM_BENCH_EMBREE
     if (embree) {
-        std::printf(" %.1f | %.1f | %.2f | %.2f |", 1e3 * embree->BuildSeconds(),
+        const double embreeSeconds = Median(embreeBuildSeconds);
+        std::printf(" %.1f | %.1f | %.2f | %.2f |", 1e3 * embreeSeconds,
                     double(embree->BvhBytes()) / double(primitives),
-                    stats.buildSeconds / embree->BuildSeconds(),
+                    stats.buildSeconds / embreeSeconds,
                     double(stats.bvhBytes) / double(embree->BvhBytes()));
     }
 #endif
