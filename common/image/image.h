@@ -6,6 +6,7 @@
 
 #include "common/geometry/vec.h"
 #include "common/image/transfer.h"
+#include "common/util/huge_page_allocator.h"
 #include "common/util/status.h"
 
 namespace rayfarm::image {
@@ -14,7 +15,7 @@ namespace rayfarm::image {
 struct Image {
     int width = 0;
     int height = 0;
-    std::vector<Color> pixels;
+    util::LargeVector<Color> pixels;  // a frame is megabytes: on huge pages (huge_page_allocator.h)
 
     Color& at(int x, int y) { return pixels[size_t(y) * width + x]; }
     const Color& at(int x, int y) const { return pixels[size_t(y) * width + x]; }

@@ -11,7 +11,8 @@ namespace rayfarm::image {
 namespace {
 
 Image Constant(int w, int h, float linear) {
-    Image image{w, h, std::vector<Color>(size_t(w) * h, Color(linear))};
+    Image image{w, h, {}};
+    image.pixels.assign(size_t(w) * h, Color(linear));
     return image;
 }
 

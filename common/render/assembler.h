@@ -6,6 +6,7 @@
 #include "common/image/image.h"
 #include "common/render/filter.h"
 #include "common/render/tile.h"
+#include "common/util/huge_page_allocator.h"
 #include "common/util/status.h"
 
 namespace rayfarm::render {
@@ -39,9 +40,10 @@ private:
     FrameLayout layout_;
     Filter filter_;
     image::Image image_;
-    std::vector<int32_t> bandSlot_;  // per pixel: its 9 partials start at 9 * slot, or -1
-    std::vector<Color> partials_;
-    std::vector<uint8_t> partialSeen_;
+    // Frame-sized arrays, on huge pages (huge_page_allocator.h).
+    util::LargeVector<int32_t> bandSlot_;  // per pixel: its 9 partials start at 9 * slot, or -1
+    util::LargeVector<Color> partials_;
+    util::LargeVector<uint8_t> partialSeen_;
     std::vector<uint8_t> done_;
     int tilesDone_ = 0;
     RayCounts rays_;

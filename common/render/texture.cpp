@@ -13,7 +13,7 @@ namespace {
 
 // Non-finite texels (an EXR may hold them) would make every lookup touching them non-finite;
 // they become black so that lookups stay finite.
-void ZeroNonFinite(std::vector<Color>& texels) {
+void ZeroNonFinite(util::LargeVector<Color>& texels) {
     for (Color& t : texels) {
         for (int c = 0; c < 3; ++c) {
             if (!std::isfinite(t[c])) t[c] = 0;
@@ -78,7 +78,7 @@ Expected<Texture> Texture::Decode(const std::string& bytes, const std::string& n
     return FromTexels(img.width, img.height, std::move(img.pixels));
 }
 
-Texture Texture::FromTexels(int width, int height, std::vector<Color> texels) {
+Texture Texture::FromTexels(int width, int height, util::LargeVector<Color> texels) {
     RAYFARM_CHECK(width > 0 && height > 0);
     RAYFARM_CHECK(texels.size() == size_t(width) * size_t(height));
     Texture texture;

@@ -5,6 +5,7 @@
 
 #include "common/geometry/vec.h"
 #include "common/scene/scene.h"
+#include "common/util/huge_page_allocator.h"
 #include "common/util/status.h"
 
 namespace rayfarm::render {
@@ -15,7 +16,7 @@ public:
     // Decodes image file bytes (any format OpenImageIO reads). 8-bit sRGB-encoded images are
     // converted to linear. `name` is used in error messages.
     static Expected<Texture> Decode(const std::string& bytes, const std::string& name);
-    static Texture FromTexels(int width, int height, std::vector<Color> texels);
+    static Texture FromTexels(int width, int height, util::LargeVector<Color> texels);
 
     // Bilinear lookup; texel centres sit at ((i + 0.5) / width, (j + 0.5) / height), v = 0 is
     // the top row. Repeat wraps uv, clamp holds the edge texels. Finite for any finite uv.
@@ -27,7 +28,7 @@ public:
 private:
     int width_ = 0;
     int height_ = 0;
-    std::vector<Color> texels_;  // row-major, top row first
+    util::LargeVector<Color> texels_;  // row-major, top row first
 };
 
 }  // namespace rayfarm::render

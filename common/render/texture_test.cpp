@@ -25,7 +25,7 @@ constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 // 4 x 2 texels whose values are multiples of 1/16, so averages of two or four are exact.
 // Texel (i, j) is (i / 4, j / 2, (i + 4 j) / 16).
 Texture Checker() {
-    std::vector<Color> texels;
+    util::LargeVector<Color> texels;
     for (int j = 0; j < 2; ++j) {
         for (int i = 0; i < 4; ++i) {
             texels.emplace_back(float(i) / 4.0f, float(j) / 2.0f, float(i + 4 * j) / 16.0f);
@@ -148,7 +148,7 @@ TEST(TextureTest, OneTexelTextureReturnsItsTexelEverywhere) {
 
 TEST(TextureTest, NonPowerOfTwoCentresAreCloseToTheTexel) {
     // (i + 0.5) / 3 is not exact in float, so centres land within rounding of the texel.
-    std::vector<Color> texels;
+    util::LargeVector<Color> texels;
     for (int k = 0; k < 9; ++k) texels.emplace_back(float(k) / 8.0f, 1.0f - float(k) / 8.0f, 0.5f);
     const Texture texture = Texture::FromTexels(3, 3, texels);
     for (int j = 0; j < 3; ++j) {
