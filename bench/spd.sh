@@ -12,31 +12,22 @@
 #              SPD (../shared/scenes/spd relative to the repository), KEEP=1 keeps the images.
 set -euo pipefail
 
-root="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-build}"
-[[ "$build" = /* ]] || build="$root/$build"
-rayfarm="$build/bin/rayfarm"
-spd="${SPD:-$root/../shared/scenes/spd}"
+source "$(dirname "$0")/spd_common.sh"
 reps="${REPS:-3}"
 threads="${THREADS:-1 2}"
-scenes="${SCENES:-balls teapot tetra mount}"
 
 if [[ ! -x "$rayfarm" ]]; then
     echo "spd.sh: $rayfarm not found; build the rayfarm target first" >&2
     exit 1
 fi
-povray="$(command -v povray || true)"
 [[ -n "$povray" ]] || echo "spd.sh: povray not installed; timing rayfarm only" >&2
 
 # Debian's povray.conf allows file I/O only in the current folder and /tmp.
 work="$(mktemp -d /tmp/rayfarm-spd.XXXXXX)"
 if [[ -z "${KEEP:-}" ]]; then trap 'rm -rf "$work"' EXIT; fi
 
-now() { date +%s.%N; }
-median() { tr ' ' '\n' | grep . | sort -g | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
-
 printf "# SPD end to end: 512x512, 4x4 samples, depth 5; wall seconds, median of %s\n" "$reps"
-printf "# %s; %s\n" "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')" "nproc $(nproc)"
+machine_line
 header="| scene |"
 rule="|---|"
 for t in $threads; do header+=" rayfarm ${t}T s | rays ${t}T | Mrays/s ${t}T |"; rule+="---:|---:|---:|"; done
@@ -93,8 +84,6 @@ for scene in $scenes; do
     unset times rays rayfarm1
 done
 
-if [[ -n "$ratios" ]]; then
-    echo "$ratios" | tr ' ' '\n' | grep . | awk '{s += log($1); n++} END {printf "\nrayfarm/POV-Ray speed per thread (1T), geometric mean: %.2f (goal >= 4)\n", exp(s / n)}'
-fi
+[[ -n "$ratios" ]] && print_geometric_mean "$ratios"
 [[ -n "${KEEP:-}" ]] && echo "images and logs kept in $work"
 exit 0

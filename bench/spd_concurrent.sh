@@ -12,14 +12,8 @@
 # Needs two cores, taskset, /usr/bin/time (Debian's time) and Debian's povray.
 set -euo pipefail
 
-root="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-build}"
-[[ "$build" = /* ]] || build="$root/$build"
-rayfarm="$build/bin/rayfarm"
-spd="${SPD:-$root/../shared/scenes/spd}"
+source "$(dirname "$0")/spd_common.sh"
 reps="${REPS:-4}"
-scenes="${SCENES:-balls teapot tetra mount}"
-povray="$(command -v povray || true)"
 [[ -x "$rayfarm" ]] || { echo "spd_concurrent.sh: $rayfarm not found" >&2; exit 1; }
 [[ -n "$povray" ]] || { echo "spd_concurrent.sh: povray not installed" >&2; exit 1; }
 [[ -x /usr/bin/time ]] || { echo "spd_concurrent.sh: /usr/bin/time not installed" >&2; exit 1; }
@@ -29,11 +23,8 @@ work="$(mktemp -d /tmp/rayfarm-spd.XXXXXX)"
 pid=""
 trap '[[ -n "$pid" ]] && kill "$pid" 2>/dev/null; rm -rf "$work"' EXIT
 
-now() { date +%s.%N; }
-median() { tr ' ' '\n' | grep . | sort -g | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
-
 printf "# SPD, rayfarm (1 thread) and POV-Ray (+WT1) at the same time, one per core; %s reps\n" "$reps"
-printf "# %s; %s\n" "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')" "nproc $(nproc)"
+machine_line
 echo "| scene | rayfarm 1T s | rayfarm runs | povray 1T s | ratio 1T |"
 echo "|---|---:|---:|---:|---:|"
 ratios=""
@@ -70,4 +61,4 @@ for scene in $scenes; do
     ratios+=" $ratio"
     printf "| %s | %.2f | %s | %.2f | %.2f |\n" "$scene" "$m" "$runs" "$p" "$ratio"
 done
-echo "$ratios" | tr ' ' '\n' | grep . | awk '{s += log($1); n++} END {printf "\nrayfarm/POV-Ray speed per thread (1T), geometric mean: %.2f (goal >= 4)\n", exp(s / n)}'
+print_geometric_mean "$ratios"
