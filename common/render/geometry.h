@@ -95,10 +95,12 @@ public:
     Shadow ShadowOf(const Ray& ray, uint32_t& occluder) const;
 
     // Where a ray crosses a surface: for filtering a shadow ray through see-through ones.
+    // No initialisers: the integrator keeps an array of them per shadow ray, written before
+    // it is read.
     struct Crossing {
-        float t = 0;
-        uint32_t primitive = 0;  // SurfaceHit::primitive's id
-        uint32_t material = 0;
+        float t;
+        uint32_t primitive;  // SurfaceHit::primitive's id
+        uint32_t material;
     };
     // Whether the built tree holds spheres only (no triangles, cones or planes), the shapes
     // SphereCrossings answers for.
