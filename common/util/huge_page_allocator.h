@@ -13,9 +13,10 @@ namespace rayfarm::util {
 // huge ones (bench/NOTES.md, change 31). Building the tree over 1.3M triangles touches some
 // 250 MB of fresh memory, so the faults were a third of the build. An allocation of 2 MiB or
 // more is therefore aligned to 2 MiB and advised as huge-page memory (madvise MADV_HUGEPAGE,
-// which Linux honours when transparent huge pages are "always" or "madvise"); the traversal
-// also misses the TLB less in it. Where the advice is not taken, the memory is ordinary.
-// Only where the bytes live changes, never their values.
+// which Linux honours when transparent huge pages are "always" or "madvise"). Fewer TLB
+// misses in the traversal could follow, but on the benchmark's trees none was measurable.
+// Where the advice is not taken, the memory is ordinary. Only where the bytes live changes,
+// never their values.
 inline constexpr size_t kHugePageBytes = size_t(2) << 20;
 
 // At least `bytes` bytes aligned to kHugePageBytes, advised as huge pages; throws
