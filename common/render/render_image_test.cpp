@@ -241,6 +241,80 @@ TEST(RenderImage, OpaqueSurfaceBlocksLightEvenWhereGlassCoincidesWithIt) {
     EXPECT_LT(twins[40], 0.01f);
 }
 
+// Shadows through see-through spheres take all their crossings from one query; every other
+// shape's are walked one by one. Over glass spheres that do not touch, both must give the very
+// same image: a glass triangle under the floor, out of every ray's way, makes the walk run.
+TEST(RenderImage, GlassSpheresShadowTheSameWhetherCrossedAtOnceOrWalked) {
+    scene::Scene s = TopDown();
+    s.materials.push_back(Diffuse(0.8));
+    for (const double transparency : {0.7, 0.4}) {
+        scene::Material glass = Diffuse(0.3);
+        glass.transparency = Vec3d(transparency);
+        glass.ior = 1.0;
+        s.materials.push_back(glass);
+    }
+    s.spheres.push_back({Vec3d(-0.3, 0.8, 0), 0.3, 1});
+    s.spheres.push_back({Vec3d(0.35, 1.5, 0.1), 0.25, 2});  // above the first, apart from it
+    s.spheres.push_back({Vec3d(0.2, 0.5, -0.4), 0.2, 1});
+    s.lights.push_back({Vec3d(0.2, 3.0, 0), 0.5, Vec3d(1.0)});
+    RenderSettings settings = Small(64, 48, 3);
+    settings.lightSamples = 4;
+    const World atOnce = Build(s);
+    ASSERT_TRUE(atOnce.seeThrough.SpheresOnly());
+    scene::Mesh hidden;
+    hidden.positions = {Vec3d(5, -3, 5), Vec3d(6, -3, 5), Vec3d(5, -3, 6)};
+    hidden.indices = {0, 1, 2};
+    hidden.material = 1;
+    s.meshes.push_back(hidden);
+    const World walked = Build(s);
+    ASSERT_FALSE(walked.seeThrough.SpheresOnly());
+    const RenderOutput a = RenderLocal(atOnce, settings, 2);
+    const RenderOutput b = RenderLocal(walked, settings, 2);
+    ASSERT_EQ(a.image.pixels.size(), b.image.pixels.size());
+    EXPECT_EQ(0, std::memcmp(a.image.pixels.data(), b.image.pixels.data(),
+                             a.image.pixels.size() * sizeof(Color)));
+    EXPECT_EQ(a.rays.shadow, b.rays.shadow);  // the same crossings, counted alike
+    // And the glass does stand in the light's way: part of the floor is in lighter shadow.
+    scene::Scene bare = TopDown();
+    bare.materials = s.materials;
+    bare.lights = s.lights;
+    const RenderOutput open = RenderLocal(Build(bare), settings, 2);
+    int lighterShadow = 0;
+    for (size_t i = 0; i < a.image.pixels.size(); ++i) {
+        const float share = a.image.pixels[i].x / open.image.pixels[i].x;
+        lighterShadow += share > 0.1f && share < 0.9f;
+    }
+    EXPECT_GT(lighterShadow, 200);
+}
+
+// The walk, for other shapes: a glass quad (two triangles) filters the light once.
+TEST(RenderImage, ShadowThroughAGlassQuadIsFilteredOnce) {
+    const auto render = [](bool withQuad) {
+        scene::Scene s = TopDown();
+        s.materials.push_back(Diffuse(0.8));
+        scene::Material glass = Diffuse(0.8);
+        glass.transparency = Vec3d(0.7);
+        glass.ior = 1.0;
+        s.materials.push_back(glass);
+        if (withQuad) {
+            scene::Mesh quad;
+            quad.positions = {Vec3d(-0.5, 1, -0.5), Vec3d(0.5, 1, -0.5), Vec3d(0.5, 1, 0.5),
+                              Vec3d(-0.5, 1, 0.5)};
+            quad.indices = {0, 1, 2, 0, 2, 3};
+            quad.material = 1;
+            s.meshes.push_back(quad);
+        }
+        s.lights.push_back({Vec3d(0, 3.0, 0), 0.0, Vec3d(1.0)});
+        s.camera.eye = Vec3d(0, 4, 2.5);
+        s.camera.up = Vec3d(0, 1, 0);
+        s.camera.verticalFovDegrees = 50;
+        return RenderLocal(Build(s), Small(80, 60, 4), 2).image;
+    };
+    const image::Image shadowed = render(true);
+    const image::Image open = render(false);
+    EXPECT_NEAR(shadowed.at(40, 34).x / open.at(40, 34).x, 0.7f, 0.02f);
+}
+
 // The second tree of see-through primitives is memory the figures must show.
 TEST(RenderImage, GeometryFiguresCountTheSeeThroughTree) {
     scene::Scene s = TopDown();
