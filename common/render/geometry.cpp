@@ -347,42 +347,42 @@ void Geometry::Build() {
     g.sphereBlocks.reserve(sphereBlocks);
     g.records.reserve(records);
 
-    // Lay each leaf out for its intersector and point the tree at it.
+    // Lay each leaf out for its intersector and point the tree at it. A block holds four
+    // primitives; fillLane puts one (its index among its kind) into a lane.
+    const auto fillBlocks = [&](auto& blocks, uint32_t flag, uint32_t first, uint32_t count,
+                                const auto& fillLane) {
+        const uint32_t reference = uint32_t(blocks.size()) | flag;
+        for (uint32_t j = 0; j < count; j += 4) {
+            auto& block = blocks.emplace_back();  // value-initialised: empty lanes are zero
+            for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
+                fillLane(block, lane, tags[order[first + j + lane]] & kIndexMask);
+            }
+        }
+        return reference;
+    };
     g.bvh.RemapLeaves([&](uint32_t first, uint32_t count) -> uint32_t {
         switch (layoutOf(first, count)) {
-            case LeafLayout::kTriangleBlocks: {
-                const uint32_t reference = uint32_t(g.blocks.size()) | kTriangleBlockFlag;
-                for (uint32_t j = 0; j < count; j += 4) {
-                    TriangleBlock& block = g.blocks.emplace_back();
-                    for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
-                        const uint32_t triangle = tags[order[first + j + lane]] & kIndexMask;
-                        const std::array<Vec3, 3> p = g.TriangleVertices(triangle);
-                        for (int vertex = 0; vertex < 3; ++vertex) {
-                            for (int axis = 0; axis < 3; ++axis) {
-                                block.p[vertex][axis][lane] = p[vertex][axis];
-                            }
-                        }
-                        block.triangle[lane] = triangle;
-                    }
-                }
-                return reference;
-            }
-            case LeafLayout::kSphereBlocks: {
-                const uint32_t reference = uint32_t(g.sphereBlocks.size()) | kSphereBlockFlag;
-                for (uint32_t j = 0; j < count; j += 4) {
-                    SphereBlock& block = g.sphereBlocks.emplace_back();
-                    for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
-                        const uint32_t sphere = tags[order[first + j + lane]] & kIndexMask;
-                        const SphereShape& s = g.spheres[sphere];
-                        for (int axis = 0; axis < 3; ++axis) {
-                            block.center[axis][lane] = s.center[axis];
-                        }
-                        block.radius[lane] = s.radius;
-                        block.sphere[lane] = sphere;
-                    }
-                }
-                return reference;
-            }
+            case LeafLayout::kTriangleBlocks:
+                return fillBlocks(g.blocks, kTriangleBlockFlag, first, count,
+                                  [&](TriangleBlock& block, uint32_t lane, uint32_t triangle) {
+                                      const std::array<Vec3, 3> p = g.TriangleVertices(triangle);
+                                      for (int vertex = 0; vertex < 3; ++vertex) {
+                                          for (int axis = 0; axis < 3; ++axis) {
+                                              block.p[vertex][axis][lane] = p[vertex][axis];
+                                          }
+                                      }
+                                      block.triangle[lane] = triangle;
+                                  });
+            case LeafLayout::kSphereBlocks:
+                return fillBlocks(g.sphereBlocks, kSphereBlockFlag, first, count,
+                                  [&](SphereBlock& block, uint32_t lane, uint32_t sphere) {
+                                      const SphereShape& shape = g.spheres[sphere];
+                                      for (int axis = 0; axis < 3; ++axis) {
+                                          block.center[axis][lane] = shape.center[axis];
+                                      }
+                                      block.radius[lane] = shape.radius;
+                                      block.sphere[lane] = sphere;
+                                  });
             case LeafLayout::kRecords:
                 break;
         }
