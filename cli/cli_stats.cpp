@@ -1,4 +1,4 @@
-#include "coordinator/cli_stats.h"
+#include "cli/cli_stats.h"
 
 #include <cstdio>
 #include <sstream>

@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "common/image/compare.h"
-#include "coordinator/commands.h"
+#include "cli/commands.h"
 
 namespace rayfarm::cli {
 namespace {

@@ -29,8 +29,8 @@
 #include "common/render/world.h"
 #include "common/scene/load_scene.h"
 #include "common/util/stopwatch.h"
-#include "coordinator/commands.h"
-#include "coordinator/trade_front.h"
+#include "cli/commands.h"
+#include "trade/trade_front.h"
 
 namespace rayfarm::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "coordinator/trade_front.h"
+#include "trade/trade_front.h"
 
 #include <gtest/gtest.h>
 

@@ -6,7 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/util/log.h"
-#include "coordinator/commands.h"
+#include "cli/commands.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"rayfarm: a stochastic ray tracer and the render farm that runs it"};

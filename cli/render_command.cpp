@@ -12,9 +12,9 @@
 #include "common/render/world.h"
 #include "common/scene/load_scene.h"
 #include "common/util/stopwatch.h"
-#include "coordinator/cli_progress.h"
-#include "coordinator/cli_stats.h"
-#include "coordinator/commands.h"
+#include "cli/cli_progress.h"
+#include "cli/cli_stats.h"
+#include "cli/commands.h"
 #include "coordinator/farm.h"
 
 namespace rayfarm::cli {

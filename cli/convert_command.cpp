@@ -4,7 +4,7 @@
 
 #include "common/scene/load_scene.h"
 #include "common/scene/sdl_writer.h"
-#include "coordinator/commands.h"
+#include "cli/commands.h"
 
 namespace rayfarm::cli {
 namespace {
