@@ -31,6 +31,7 @@ find_package(spdlog REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)  # CMake's FindPNG: PNG::PNG with zlib
+find_package(ZLIB REQUIRED)  # the journal's record checksums (CRC-32)
 find_package(Threads REQUIRED)
 
 # One warning list for every target of ours.

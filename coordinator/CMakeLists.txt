@@ -7,3 +7,6 @@ target_include_directories(rayfarm_coordinator PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rayfarm_coordinator PUBLIC rayfarm::net rayfarm::render rayfarm::scene
                       rayfarm::image rayfarm::util PRIVATE rayfarm::warnings)
 add_library(rayfarm::coordinator ALIAS rayfarm_coordinator)
+target_link_libraries(rayfarm_coordinator PRIVATE ZLIB::ZLIB)
+
+rayfarm_add_test(journal_test SOURCES journal_test.cpp LIBS rayfarm::coordinator LABELS "farm")

@@ -10,6 +10,7 @@ packages=(
     libglm-dev                             # vector maths
     libopenimageio-dev openimageio-tools   # image read/write, textures; idiff for checks
     libpng-dev                             # PNG output without loading OpenImageIO
+    zlib1g-dev                             # the farm journal's checksums (CRC-32)
     libgtest-dev libgmock-dev              # unit and integration tests
     libbenchmark-dev                       # bench/
     libcli11-dev                           # argument parsing
