@@ -14,7 +14,10 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
+# The demo builds only the two programs it runs (and the image module they load); make test
+# builds the rest: tests and benchmarks are most of the build.
+demo: configure
+	cmake --build $(BUILD) -j $(JOBS) --target rayfarm rayfarm-worker
 	mkdir -p out
 	$(BUILD)/bin/rayfarm render scenes/showcase.sdl -o out/showcase.png --workers 2
 	@echo "wrote out/showcase.png"

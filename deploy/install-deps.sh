@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# The one list of Debian 12 packages rayfarm needs to build, test and run.
+# The one list of Debian 12 packages rayfarm needs to build, test and run, and the first step
+# on a bare Debian 12 machine (which has no make): `bash deploy/install-deps.sh`.
 # Idempotent: installs only what is missing. Uses sudo when not run as root.
+#   --list   print the packages, one a line, and install nothing (deploy/check-deps.sh)
 set -euo pipefail
 
 packages=(
@@ -20,6 +22,11 @@ packages=(
     gnuplot-nox                            # trade plots
 )
 
+if [ "${1:-}" = "--list" ]; then
+    printf '%s\n' "${packages[@]}"
+    exit 0
+fi
+
 missing=()
 for p in "${packages[@]}"; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
@@ -29,7 +36,14 @@ done
 [ ${#missing[@]} -eq 0 ] && exit 0
 
 sudo=""
-[ "$(id -u)" -ne 0 ] && sudo="sudo"
+if [ "$(id -u)" -ne 0 ]; then
+    if ! command -v sudo > /dev/null; then
+        echo "install-deps: missing ${missing[*]}; not root and no sudo here:" \
+             "run it as root (su -c 'bash deploy/install-deps.sh')" >&2
+        exit 1
+    fi
+    sudo="sudo"
+fi
 echo "install-deps: installing ${missing[*]}" >&2
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -q

@@ -22,3 +22,18 @@ rayfarm_add_test(cli_test SOURCES cli/cli_test.cpp
                  LIBS rayfarm::image rayfarm::render nlohmann_json::nlohmann_json
                  LABELS "cli")
 add_dependencies(cli_test rayfarm)
+
+# The one package list against a bare Debian 12: every command make demo and make test run is
+# in a base image or installed by deploy/install-deps.sh (a base image has no make).
+add_test(NAME deploy_package_list_covers_every_command
+         COMMAND bash ${CMAKE_SOURCE_DIR}/deploy/check-deps.sh)
+set_tests_properties(deploy_package_list_covers_every_command PROPERTIES LABELS "deploy"
+                     TIMEOUT 300)
+
+# deploy/README.md's and the Dockerfile's runtime packages: every library the programs and the
+# image module load directly (a worker machine with only those must run them).
+add_test(NAME deploy_runtime_packages_cover_every_library
+         COMMAND bash ${CMAKE_SOURCE_DIR}/deploy/check-runtime-packages.sh
+                 $<TARGET_FILE:rayfarm> $<TARGET_FILE:rayfarm-worker>
+                 $<TARGET_FILE:rayfarm_image_oiio>)
+set_tests_properties(deploy_runtime_packages_cover_every_library PROPERTIES LABELS "deploy")
