@@ -12,6 +12,27 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -g1 -DNDEBUG")  # RAYFARM_CHECK stays on regardless
 add_compile_options(-ffp-contract=off -fno-fast-math)
 
+# Sanitized builds, each in a build folder of its own (`make tsan`, `make fuzz`): every target of
+# ours is instrumented, so a race or an overflow in any library shows in the tests that use it.
+# RAYFARM_SANITIZE is what -fsanitize= takes: "thread", or "address,undefined". UBSan stops at
+# its first report (no recover), so undefined behaviour fails a test or a fuzzer like a crash.
+set(RAYFARM_SANITIZE "" CACHE STRING "Build with -fsanitize=VALUE: thread, or address,undefined")
+# The libFuzzer targets of tests/fuzz (clang only); they are built only in such a build.
+option(RAYFARM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang, with RAYFARM_SANITIZE)" OFF)
+if(RAYFARM_SANITIZE)
+    add_compile_options(-fsanitize=${RAYFARM_SANITIZE} -fno-sanitize-recover=all
+                        -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=${RAYFARM_SANITIZE})
+endif()
+if(RAYFARM_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+        message(FATAL_ERROR "RAYFARM_FUZZ needs clang (libFuzzer): configure with "
+                            "-DCMAKE_CXX_COMPILER=clang++-14")
+    endif()
+    # Coverage feedback from every library the targets call, not only from the targets.
+    add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # Executables find run-time modules (common/image/oiio) in ../lib: build/bin and build/tests
 # find build/lib, an installed bin/ finds the lib/ beside it.
@@ -88,3 +109,6 @@ add_subdirectory(cli)
 add_subdirectory(worker)
 add_subdirectory(tests)
 add_subdirectory(bench)
+if(RAYFARM_FUZZ)
+    add_subdirectory(tests/fuzz)
+endif()

@@ -22,8 +22,42 @@ demo: configure
 	$(BUILD)/bin/rayfarm render scenes/showcase.sdl -o out/showcase.png --workers 2
 	@echo "wrote out/showcase.png"
 
-test: build
+# Every test, then a few seconds of each fuzzer on its committed corpus (a crash fails).
+test: build fuzz-build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
+	cd $(FUZZ_BUILD) && FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS) ctest -L fuzz --output-on-failure \
+	    -j $(JOBS) --timeout 600
+
+# Fuzzing (tests/fuzz/): libFuzzer targets under ASan and UBSan, built with clang-14 in a build
+# folder of their own; only the libraries they fuzz are built. `make fuzz` runs each target
+# for FUZZ_SECONDS, one after another; what they find stays in $(FUZZ_BUILD)/tests/fuzz/.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_SMOKE_SECONDS ?= 3
+SANITIZER_CXX ?= clang++-14
+.PHONY: fuzz fuzz-build tsan
+fuzz-build: deps
+	cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	    -DCMAKE_CXX_COMPILER=$(SANITIZER_CXX) -DRAYFARM_SANITIZE=address,undefined \
+	    -DRAYFARM_FUZZ=ON $(CMAKE_FLAGS)
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target rayfarm_fuzzers
+
+fuzz: fuzz-build
+	cd $(FUZZ_BUILD) && FUZZ_SECONDS=$(FUZZ_SECONDS) ctest -L fuzz --output-on-failure -V \
+	    --timeout $$(( $(FUZZ_SECONDS) + 600 ))
+
+# ThreadSanitizer over the render and farm tests (the worker binary they start is
+# instrumented too). libzmq is not instrumented, so its I/O thread's hand-offs are
+# suppressed, and nothing else (tests/tsan/libzmq.supp); any other report fails.
+TSAN_BUILD ?= build-tsan
+TSAN_TESTS ?= render_test net_test farm_test
+tsan: deps
+	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	    -DCMAKE_CXX_COMPILER=$(SANITIZER_CXX) -DRAYFARM_SANITIZE=thread $(CMAKE_FLAGS)
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TESTS) rayfarm-worker
+	export TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan/libzmq.supp halt_on_error=1 \
+	    second_deadlock_stack=1"; \
+	for t in $(TSAN_TESTS); do echo "== $$t"; $(TSAN_BUILD)/tests/$$t || exit 1; done
 
 # The speed-accuracy trade (docs/trade.md): the showcase, then one scene per feature. Writes
 # out/trade/<scene>.csv and .png; the references are cached there. Exit 3 (no setting reaches

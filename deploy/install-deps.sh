@@ -20,6 +20,8 @@ packages=(
     libtinyobjloader-dev                   # Wavefront OBJ meshes
     nlohmann-json3-dev                     # --stats JSON
     gnuplot-nox                            # trade plots
+    clang-14 libclang-rt-14-dev            # make fuzz, make tsan: libFuzzer, ASan, UBSan, TSan
+    llvm-14                                # llvm-symbolizer: sanitizer reports name the lines
 )
 
 if [ "${1:-}" = "--list" ]; then
