@@ -102,6 +102,11 @@ function(rayfarm_add_library name)
 endfunction()
 
 add_subdirectory(common)
+if(RAYFARM_SANITIZE)
+    # clang links a sanitizer's runtime into the executables only, so the image module's calls
+    # into it resolve when the module is loaded: its --no-undefined cannot hold in such a build.
+    target_link_options(rayfarm_image_oiio PRIVATE -Wl,-z,undefs)
+endif()
 add_subdirectory(proto)
 add_subdirectory(trade)
 add_subdirectory(coordinator)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "common/scene/obj_loader.h"
+#include "tests/fuzz/scene_invariants.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size == 0) return 0;
@@ -20,6 +21,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
     const std::string bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
     auto mesh = rayfarm::scene::LoadObjMesh(bytes, "mesh.obj", transform, normals);
-    (void)mesh.ok();  // either outcome is fine; only crashes, hangs and UB are findings
+    // An error is fine; a mesh must have triangles, indices in range and finite numbers.
+    if (!mesh.ok()) return 0;
+    rayfarm::fuzz::RequireValidMesh(*mesh);
+    rayfarm::fuzz::Require(!mesh->indices.empty(), "a loaded mesh has triangles");
     return 0;
 }

@@ -10,11 +10,13 @@ work=$3
 seconds=${FUZZ_SECONDS:-3}
 mkdir -p "$work/corpus"
 
-# -timeout: one input taking 10 s is a hang. -rss_limit_mb: a parser holding 2 GB is a finding.
+# -timeout: one input taking 30 s is a hang. The parsers take milliseconds; the margin is for a
+# loaded machine, where ASan's allocator once stalled a 1,000-byte input for 13 s.
+# -rss_limit_mb: a reader holding 2 GB is a finding.
 # Debian's llvm-14 installs the symbolizer under a versioned name only.
 symbolizer=/usr/lib/llvm-14/bin/llvm-symbolizer
 [ -x "$symbolizer" ] && export ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$symbolizer}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-exec "$binary" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+exec "$binary" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$work/" "$work/corpus" "$seeds"

@@ -1,6 +1,6 @@
 // libFuzzer target: arbitrary bytes as an SDL scene, parsed the way a farm worker parses the
-// scene bundle it was sent (every file from memory). A scene that parses must also survive
-// the round trip the SDL writer promises: its output parses again.
+// scene bundle it was sent (every file from memory). A scene that parses must keep scene.h's
+// promises and survive the round trip the SDL writer promises: its output parses again.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -12,6 +12,7 @@
 #include "common/scene/file_source.h"
 #include "common/scene/sdl_parser.h"
 #include "common/scene/sdl_writer.h"
+#include "tests/fuzz/scene_invariants.h"
 
 namespace {
 
@@ -43,6 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     MemoryFileSource files(Bundle(input));
     auto scene = rayfarm::scene::ParseSdlText(input, "scene.sdl", files);
     if (!scene.ok()) return 0;
+    rayfarm::fuzz::RequireValidScene(*scene);
 
     std::ostringstream written;
     rayfarm::scene::WriteSdl(*scene, written);
