@@ -50,7 +50,7 @@ fuzz: fuzz-build
 # instrumented too). libzmq is not instrumented, so its I/O thread's hand-offs are
 # suppressed, and nothing else (tests/tsan/libzmq.supp); any other report fails.
 TSAN_BUILD ?= build-tsan
-TSAN_TESTS ?= render_test net_test farm_test
+TSAN_TESTS ?= render_test net_test farm_test farm_integration_test
 tsan: deps
 	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
 	    -DCMAKE_CXX_COMPILER=$(SANITIZER_CXX) -DRAYFARM_SANITIZE=thread $(CMAKE_FLAGS)

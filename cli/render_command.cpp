@@ -143,7 +143,7 @@ int RunRender(const RenderFlags& flags) {
     image::Image image;
     const bool onFarm = flags.workers.has_value() || !flags.listen.empty();
     if (onFarm) {
-        Expected<coordinator::SceneBundle> bundle = coordinator::BundleFromDisk(flags.scene, format);
+        Expected<farm::SceneBundle> bundle = farm::BundleFromDisk(flags.scene, format);
         if (!bundle) {
             std::fprintf(stderr, "rayfarm: error: %s\n", bundle.status().message().c_str());
             return 2;

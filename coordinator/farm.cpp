@@ -11,14 +11,14 @@
 #include <random>
 #include <zmq.hpp>
 
+#include "common/farm/convert.h"
+#include "common/farm/protocol.h"
+#include "common/farm/tile_key.h"
 #include "common/image/image.h"
-#include "common/net/convert.h"
 #include "common/net/framing.h"
 #include "common/net/heartbeat.h"
-#include "common/net/protocol.h"
 #include "common/render/assembler.h"
 #include "common/render/filter.h"
-#include "common/scene/file_source.h"
 #include "common/util/log.h"
 #include "common/util/stopwatch.h"
 #include "coordinator/farm_processes.h"
@@ -26,21 +26,6 @@
 
 namespace rayfarm::coordinator {
 namespace {
-
-// A DiskFileSource that keeps the bytes it served, so the bundle holds exactly what the
-// parser read (not a second read of files that might have changed meanwhile).
-class RecordingFileSource : public scene::DiskFileSource {
-public:
-    Expected<std::string> Read(const std::string& resolved) override {
-        Expected<std::string> bytes = DiskFileSource::Read(resolved);
-        if (bytes.ok()) files_[resolved] = *bytes;
-        return bytes;
-    }
-    std::map<std::string, std::string>& files() { return files_; }
-
-private:
-    std::map<std::string, std::string> files_;
-};
 
 // A private folder for the local workers' ipc:// endpoint, removed on every way out.
 class TempDir {
@@ -102,7 +87,7 @@ struct Worker {
 
 class Coordinator {
 public:
-    Coordinator(const SceneBundle& bundle, const render::RenderSettings& settings,
+    Coordinator(const farm::SceneBundle& bundle, const render::RenderSettings& settings,
                 const FarmOptions& options)
         : bundle_(bundle),
           settings_(settings),
@@ -148,7 +133,7 @@ private:
     Worker* Find(const std::string& peer);
     bool Fenced(const Worker& worker, uint64_t renderId, int tileIndex, int attempt) const;
 
-    const SceneBundle& bundle_;
+    const farm::SceneBundle& bundle_;
     const render::RenderSettings settings_;
     const FarmOptions& options_;
     util::Stopwatch clock_;
@@ -193,9 +178,9 @@ private:
 };
 
 Status Coordinator::Start() {
-    bundleHash_ = net::BundleHash(bundle_);
-    net::ToProto(bundle_, bundleHash_, bundleMessage_.mutable_bundle());
-    net::ToProto(settings_, &settingsMessage_);
+    bundleHash_ = farm::BundleHash(bundle_);
+    farm::ToProto(bundle_, bundleHash_, bundleMessage_.mutable_bundle());
+    farm::ToProto(settings_, &settingsMessage_);
 
     net::ConfigureSocket(router_);
     if (!options_.listen.empty()) {
@@ -419,11 +404,11 @@ void Coordinator::HandleMessage(const net::Incoming& incoming) {
 
 void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello) {
     const std::string where = hello.host() + " pid " + std::to_string(hello.pid());
-    if (hello.protocol_version() != net::kProtocolVersion) {
+    if (hello.protocol_version() != farm::kProtocolVersion) {
         const std::string reason = "worker on " + where + " speaks farm protocol version " +
                                    std::to_string(hello.protocol_version()) +
                                    ", this coordinator speaks version " +
-                                   std::to_string(net::kProtocolVersion);
+                                   std::to_string(farm::kProtocolVersion);
         spdlog::error("farm: render {}: refused: {}", Short(renderId_), reason);
         refusals_.push_back(reason);
         proto::Envelope refused;
@@ -450,7 +435,7 @@ void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello
     w.stats.host = hello.host();
     w.stats.pid = hello.pid();
     w.stats.threads = hello.threads();
-    w.stats.local = hello.host() == net::HostName() && local_.Owns(pid_t(hello.pid()));
+    w.stats.local = hello.host() == farm::HostName() && local_.Owns(pid_t(hello.pid()));
     w.stats.state = "working";
     // What may make this worker's samples differ from the coordinator's own in the last bits:
     // logged, and listed in the render's warnings.
@@ -460,14 +445,14 @@ void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello
         spdlog::warn("farm: render {}: {}", Short(renderId_), warning);
         warnings_.push_back(warning);
     };
-    if (hello.build_id() != net::BuildId()) {
+    if (hello.build_id() != farm::BuildId()) {
         warnDiffers("runs build " + hello.build_id() + ", this coordinator build " +
-                    net::BuildId());
+                    farm::BuildId());
     }
     // An older worker does not say; nothing to compare then.
-    if (!hello.math_variant().empty() && hello.math_variant() != net::MathVariant()) {
+    if (!hello.math_variant().empty() && hello.math_variant() != farm::MathVariant()) {
         warnDiffers("runs the C library's " + hello.math_variant() +
-                    " math code, this coordinator its " + net::MathVariant() +
+                    " math code, this coordinator its " + farm::MathVariant() +
                     " code, and powf rounds differently in rare cases (deploy/README.md, "
                     "\"Same build everywhere\")");
     }
@@ -480,8 +465,8 @@ void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello
     proto::Envelope welcome;
     proto::Welcome* m = welcome.mutable_welcome();
     m->set_worker_id(it->second.stats.id);
-    m->set_protocol_version(net::kProtocolVersion);
-    m->set_build_id(net::BuildId());
+    m->set_protocol_version(farm::kProtocolVersion);
+    m->set_build_id(farm::BuildId());
     m->set_heartbeat_seconds(options_.heartbeatSeconds);
     m->set_dead_after_seconds(options_.deadAfterSeconds);
     m->set_credits_per_thread(std::max(1, options_.creditsPerWorker));
@@ -501,15 +486,15 @@ bool Coordinator::Fenced(const Worker& worker, uint64_t renderId, int tileIndex,
 Status Coordinator::HandleResult(Worker& worker, const proto::TileResult& message) {
     // Every result returns the credit its job took, accepted or not.
     worker.credits = std::min(worker.credits + 1, std::max(1, worker.maxCredits));
-    const int index = message.tile_index();
+    const int index = message.key().tile_index();
     auto& inFlight = worker.inFlight;
-    if (Fenced(worker, message.render_id(), index, message.attempt())) {
+    if (Fenced(worker, message.key().render_id(), index, message.key().attempt())) {
         spdlog::debug("farm: render {}: worker {}: late result for tile {} attempt {} dropped",
-                      Short(renderId_), worker.stats.id, index, message.attempt());
+                      Short(renderId_), worker.stats.id, index, message.key().attempt());
         return Status::Ok();
     }
     inFlight.erase(std::remove(inFlight.begin(), inFlight.end(), index), inFlight.end());
-    Expected<render::TileResult> result = net::FromProto(message);
+    Expected<render::TileResult> result = farm::FromProto(message);
     Status status = result.ok() ? Status::Ok() : result.status();
     bool accepted = false;
     if (status.ok()) status = assembler_.Add(*result, &accepted);
@@ -517,19 +502,18 @@ Status Coordinator::HandleResult(Worker& worker, const proto::TileResult& messag
     if (!status.ok()) {
         // A malformed result is this attempt failing: log it, retry elsewhere.
         spdlog::warn("farm: render {}: worker {}: tile {} attempt {}: malformed result: {}",
-                     Short(renderId_), worker.stats.id, index, message.attempt(), status.message());
-        proto::TileFailed failed;
-        failed.set_render_id(message.render_id());
-        failed.set_tile_index(index);
-        failed.set_attempt(message.attempt());
-        failed.set_message("malformed result: " + status.message());
+                     Short(renderId_), worker.stats.id, index, message.key().attempt(),
+                     status.message());
+        const proto::Envelope failed = farm::TileFailedMessage(
+            farm::FromProto(message.key()), "malformed result: " + status.message(),
+            farm::TileFailure::kTile);
         inFlight.push_back(index);  // HandleFailure takes it out again
         worker.credits -= 1;        // ...and returns the credit once
-        return HandleFailure(worker, failed);
+        return HandleFailure(worker, failed.tile_failed());
     }
     const auto now = net::Clock::now();
     for (const TileCopy& copy : tile.copies) {
-        if (copy.peer == worker.peer && copy.attempt == message.attempt()) {
+        if (copy.peer == worker.peer && copy.attempt == message.key().attempt()) {
             latencies_.push_back(net::SecondsBetween(copy.dealt, now));
             if (copy.backup) {
                 ++backupWins_;
@@ -542,7 +526,7 @@ Status Coordinator::HandleResult(Worker& worker, const proto::TileResult& messag
     tile.copies.clear();
     tile.stage = TileStage::kDone;
     for (const TileCopy& copy : losers) {
-        if (copy.peer != worker.peer || copy.attempt != message.attempt()) {
+        if (copy.peer != worker.peer || copy.attempt != message.key().attempt()) {
             CancelCopy(index, copy, "the other copy finished first");
         }
     }
@@ -550,31 +534,31 @@ Status Coordinator::HandleResult(Worker& worker, const proto::TileResult& messag
     worker.stats.rays += result->rays;
     worker.stats.busySeconds += result->seconds;
     spdlog::trace("farm: render {}: worker {}: tile {} attempt {} done", Short(renderId_),
-                  worker.stats.id, index, message.attempt());
+                  worker.stats.id, index, message.key().attempt());
     return Status::Ok();
 }
 
 Status Coordinator::HandleFailure(Worker& worker, const proto::TileFailed& failed) {
     worker.credits = std::min(worker.credits + 1, std::max(1, worker.maxCredits));
-    const int index = failed.tile_index();
-    if (failed.bundle_error() && failed.render_id() == renderId_) {
+    const int index = failed.key().tile_index();
+    if (failed.bundle_error() && failed.key().render_id() == renderId_) {
         // The bundle is the same bytes everywhere: no other worker can do better.
         return Status::Error("worker " + worker.stats.id + " on " + worker.stats.host +
                              " cannot load the scene: " + failed.message());
     }
-    if (Fenced(worker, failed.render_id(), index, failed.attempt())) {
+    if (Fenced(worker, failed.key().render_id(), index, failed.key().attempt())) {
         spdlog::debug("farm: render {}: worker {}: stale failure of tile {} attempt {} ignored",
-                      Short(renderId_), worker.stats.id, index, failed.attempt());
+                      Short(renderId_), worker.stats.id, index, failed.key().attempt());
         return Status::Ok();
     }
     auto& inFlight = worker.inFlight;
     inFlight.erase(std::remove(inFlight.begin(), inFlight.end(), index), inFlight.end());
     TileState& tile = tiles_[size_t(index)];
     std::erase_if(tile.copies, [&](const TileCopy& c) {
-        return c.peer == worker.peer && c.attempt == failed.attempt();
+        return c.peer == worker.peer && c.attempt == failed.key().attempt();
     });
     spdlog::warn("farm: render {}: worker {}: tile {} attempt {} failed: {}", Short(renderId_),
-                 worker.stats.id, index, failed.attempt(), failed.message());
+                 worker.stats.id, index, failed.key().attempt(), failed.message());
     return RecordFailure(index, &worker, failed.message());
 }
 
@@ -616,9 +600,7 @@ void Coordinator::CancelCopy(int index, const TileCopy& copy, const std::string&
     // from a worker that finished first or does not know CancelTile), which fencing drops.
     proto::Envelope envelope;
     proto::CancelTile* cancel = envelope.mutable_cancel_tile();
-    cancel->set_render_id(renderId_);
-    cancel->set_tile_index(index);
-    cancel->set_attempt(copy.attempt);
+    farm::ToProto(farm::TileKey{renderId_, index, copy.attempt}, cancel->mutable_key());
     SendTo(copy.peer, envelope);
 }
 
@@ -759,9 +741,7 @@ void Coordinator::Deal(int index, Worker& worker, bool backup) {
 
     proto::Envelope envelope;
     proto::TileJob* job = envelope.mutable_tile_job();
-    job->set_render_id(renderId_);
-    job->set_tile_index(index);
-    job->set_attempt(t.attempt);
+    farm::ToProto(farm::TileKey{renderId_, index, t.attempt}, job->mutable_key());
     job->set_bundle_hash(bundleHash_);
     *job->mutable_settings() = settingsMessage_;
     SendTo(worker.peer, envelope);
@@ -905,28 +885,8 @@ void Coordinator::WritePreview() {
 
 }  // namespace
 
-Expected<SceneBundle> BundleFromDisk(const std::string& path, scene::SceneFormat format) {
-    RecordingFileSource files;
-    Expected<scene::Scene> scene = scene::LoadScene(path, format, files);
-    if (!scene.ok()) return scene.status();
-    // BuildWorld reads exactly the material textures (by their resolved path); reading them
-    // here records them without building a BVH the coordinator does not need.
-    for (const scene::Material& m : scene->materials) {
-        if (!m.texture) continue;
-        Expected<std::string> bytes = files.Read(m.texture->path);
-        if (!bytes.ok()) return bytes.status();
-    }
-    SceneBundle bundle;
-    bundle.mainFile = files.Resolve("", path);
-    bundle.format = format;
-    bundle.files = std::move(files.files());
-    if (bundle.files.count(bundle.mainFile) == 0) {
-        return Status::Error(path + ": the parser did not read it through the file source");
-    }
-    return bundle;
-}
-
-Expected<FarmOutput> RenderOnFarm(const SceneBundle& bundle, const render::RenderSettings& settings,
+Expected<FarmOutput> RenderOnFarm(const farm::SceneBundle& bundle,
+                                  const render::RenderSettings& settings,
                                   const FarmOptions& options) {
     if (settings.width < 1 || settings.height < 1 || settings.tileSize < 1 ||
         settings.samplesPerAxis < 1) {

@@ -6,27 +6,13 @@
 #include <string>
 #include <vector>
 
+#include "common/farm/bundle.h"
 #include "common/image/image.h"
-#include "common/net/hash.h"
 #include "common/render/settings.h"
 #include "common/render/tile.h"
-#include "common/scene/load_scene.h"
 #include "common/util/status.h"
 
 namespace rayfarm::coordinator {
-
-// The scene and every asset it references, by resolved name:
-//   std::string mainFile;                      resolved name of the top-level scene file
-//   scene::SceneFormat format;                 kSdl or kNff
-//   std::map<std::string, std::string> files;  resolved name -> bytes (includes mainFile)
-// Workers cache bundles by content hash (net::BundleHash), so a farm that renders the same
-// scene twice ships it once.
-using SceneBundle = net::SceneBundle;
-
-// Builds a bundle by loading the scene through a recording file source: the scene file, its
-// includes and meshes (read by the parser) and the texture of every material (what BuildWorld
-// reads). Errors are the parser's, or name the texture that cannot be read.
-Expected<SceneBundle> BundleFromDisk(const std::string& path, scene::SceneFormat format);
 
 struct WorkerStats {
     std::string id;    // "w3": the name the coordinator's log lines use
@@ -125,7 +111,8 @@ struct FarmOutput {
 // within workerTimeoutSeconds (naming refused workers and local workers that exited); a
 // worker that cannot load the scene bundle (its message); a tile that failed maxTileAttempts
 // times; an endpoint that cannot be bound; a missing worker binary.
-Expected<FarmOutput> RenderOnFarm(const SceneBundle& bundle, const render::RenderSettings& settings,
+Expected<FarmOutput> RenderOnFarm(const farm::SceneBundle& bundle,
+                                  const render::RenderSettings& settings,
                                   const FarmOptions& options);
 
 }  // namespace rayfarm::coordinator

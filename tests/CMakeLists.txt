@@ -2,11 +2,11 @@
 # Every test binds loopback/ipc only and stops every process it starts.
 file(GLOB farm_test_sources CONFIGURE_DEPENDS farm_*_test.cpp)
 if(farm_test_sources)
-    rayfarm_add_test(farm_test SOURCES ${farm_test_sources} farm_test_util.cpp
+    rayfarm_add_test(farm_integration_test SOURCES ${farm_test_sources} farm_test_util.cpp
                      LIBS rayfarm::coordinator rayfarm::worker rayfarm::render rayfarm::scene
                      LABELS "farm")
     # The tests start the real worker binary.
-    add_dependencies(farm_test rayfarm-worker)
+    add_dependencies(farm_integration_test rayfarm-worker)
 endif()
 
 # Stability tests (tests/stability/, not the farm's): restored after this file was briefly

@@ -15,20 +15,20 @@ class FarmEquivalenceTest : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         world_ = new render::World(LoadWorld(ScenePath()));
-        Expected<coordinator::SceneBundle> bundle =
-            coordinator::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
+        Expected<farm::SceneBundle> bundle =
+            farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
         ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-        bundle_ = new coordinator::SceneBundle(std::move(*bundle));
+        bundle_ = new farm::SceneBundle(std::move(*bundle));
     }
     static void TearDownTestSuite() {
         delete world_;
         delete bundle_;
     }
     static render::World* world_;
-    static coordinator::SceneBundle* bundle_;
+    static farm::SceneBundle* bundle_;
 };
 render::World* FarmEquivalenceTest::world_ = nullptr;
-coordinator::SceneBundle* FarmEquivalenceTest::bundle_ = nullptr;
+farm::SceneBundle* FarmEquivalenceTest::bundle_ = nullptr;
 
 TEST_F(FarmEquivalenceTest, BundleHoldsSceneAndTexture) {
     ASSERT_EQ(bundle_->files.size(), 2u);

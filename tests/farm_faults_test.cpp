@@ -10,8 +10,8 @@
 #include <thread>
 #include <zmq.hpp>
 
+#include "common/farm/protocol.h"
 #include "common/net/framing.h"
-#include "common/net/protocol.h"
 #include "common/render/local_renderer.h"
 #include "common/util/stopwatch.h"
 #include "coordinator/farm.h"
@@ -23,7 +23,7 @@ namespace {
 using coordinator::FarmOptions;
 using coordinator::FarmOutput;
 using coordinator::FarmProgress;
-using coordinator::SceneBundle;
+using farm::SceneBundle;
 using coordinator::WorkerStats;
 
 class FarmFaultsTest : public ::testing::Test {
@@ -31,7 +31,7 @@ protected:
     static void SetUpTestSuite() {
         world_ = new render::World(LoadWorld(ScenePath()));
         Expected<SceneBundle> bundle =
-            coordinator::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
+            farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
         ASSERT_TRUE(bundle.ok()) << bundle.status().message();
         bundle_ = new SceneBundle(std::move(*bundle));
         local_ = new image::Image(render::RenderLocal(*world_, SmallSettings(8), 2).image);
@@ -161,7 +161,7 @@ TEST_F(FarmFaultsTest, SameSceneTwiceShipsTheBundleOnce) {
 
 TEST_F(FarmFaultsTest, WorkerOfAnotherMathVariantIsWarnedAboutNamingBoth) {
     const std::string endpoint = dir_.Endpoint("remote.ipc");
-    const std::string other = net::MathVariant() == "fma" ? "sse2" : "fma";
+    const std::string other = farm::MathVariant() == "fma" ? "sse2" : "fma";
     // Two workers: one claims the other variant, one is as this machine (no warning for it).
     auto claiming = StartWorker(endpoint, {"--test-math-variant", other});
     auto plain = StartWorker(endpoint);
@@ -175,7 +175,7 @@ TEST_F(FarmFaultsTest, WorkerOfAnotherMathVariantIsWarnedAboutNamingBoth) {
     ASSERT_EQ(farm->warnings.size(), 1u);
     const std::string& warning = farm->warnings[0];
     EXPECT_NE(warning.find(other + " math code"), std::string::npos) << warning;
-    EXPECT_NE(warning.find("its " + net::MathVariant() + " code"), std::string::npos) << warning;
+    EXPECT_NE(warning.find("its " + farm::MathVariant() + " code"), std::string::npos) << warning;
 }
 
 TEST_F(FarmFaultsTest, OtherProtocolVersionIsRefusedNamingBothVersions) {
@@ -189,7 +189,7 @@ TEST_F(FarmFaultsTest, OtherProtocolVersionIsRefusedNamingBothVersions) {
     ASSERT_FALSE(farm.ok());
     const std::string& message = farm.status().message();
     EXPECT_NE(message.find("protocol version 99"), std::string::npos) << message;
-    EXPECT_NE(message.find("version " + std::to_string(net::kProtocolVersion)), std::string::npos)
+    EXPECT_NE(message.find("version " + std::to_string(farm::kProtocolVersion)), std::string::npos)
         << message;
     std::optional<int> status = stranger->Wait(5);
     ASSERT_TRUE(status.has_value());
@@ -291,7 +291,7 @@ TEST_F(FarmFaultsTest, MalformedMessagesAreAnsweredNotFatal) {
             rogue.connect(endpoint);
             rogue.send(zmq::str_buffer("\x08\xff\xff\xff not protobuf"), zmq::send_flags::none);
             proto::Envelope result;  // a result from a stranger that never said hello
-            result.mutable_tile_result()->set_tile_index(3);
+            result.mutable_tile_result()->mutable_key()->set_tile_index(3);
             net::Send(rogue, result, nullptr);
             sent = true;
         }

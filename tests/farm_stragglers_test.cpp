@@ -17,8 +17,8 @@ namespace {
 
 using coordinator::FarmOptions;
 using coordinator::FarmOutput;
-using coordinator::SceneBundle;
 using coordinator::WorkerStats;
+using farm::SceneBundle;
 
 // An hour per tile: without mitigation the render would wait that long for its last tiles.
 constexpr const char* kHang = "--test-tile-delay-ms=3600000";
@@ -27,8 +27,7 @@ class FarmStragglersTest : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         render::World world = LoadWorld(ScenePath());
-        Expected<SceneBundle> bundle =
-            coordinator::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
+        Expected<SceneBundle> bundle = farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
         ASSERT_TRUE(bundle.ok()) << bundle.status().message();
         bundle_ = new SceneBundle(std::move(*bundle));
         local_ = new image::Image(render::RenderLocal(world, SmallSettings(8), 2).image);
@@ -37,8 +36,6 @@ protected:
         delete bundle_;
         delete local_;
     }
-
-
 
     // Waits (a little) for a line in a worker's log: the worker handles the coordinator's last
     // messages after the render has returned.

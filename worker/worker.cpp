@@ -14,14 +14,14 @@
 #include <optional>
 #include <set>
 #include <thread>
-#include <tuple>
 #include <vector>
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
-#include "common/net/convert.h"
+#include "common/farm/convert.h"
+#include "common/farm/protocol.h"
+#include "common/farm/tile_key.h"
 #include "common/net/framing.h"
-#include "common/net/hash.h"
 #include "common/net/heartbeat.h"
 #include "common/render/tile_renderer.h"
 #include "common/render/world.h"
@@ -40,7 +40,7 @@ static_assert(std::atomic<bool>::is_always_lock_free, "RequestStop runs in a sig
 // share it; the first one to need the World builds it under `buildMutex`.
 struct CachedBundle {
     std::string hash;
-    net::SceneBundle bundle;
+    farm::SceneBundle bundle;
     std::mutex buildMutex;
     bool built = false;
     std::unique_ptr<render::World> world;  // set when the build succeeded
@@ -56,15 +56,8 @@ struct Job {
     uint64_t generation = 0;  // the connection the job came on; stale ones are dropped
 };
 
-// (render, tile, attempt): names one copy of a tile, as the coordinator's fencing does.
-using JobKey = std::tuple<uint64_t, int, int>;
-
-std::string JobName(uint64_t renderId, int tileIndex, int attempt) {
-    char text[64];
-    std::snprintf(text, sizeof text, "render %08llx tile %d attempt %d",
-                  static_cast<unsigned long long>(renderId & 0xffffffffull), tileIndex, attempt);
-    return text;
-}
+// Names one copy of a tile, as the coordinator's fencing does.
+using JobKey = farm::TileKey;
 
 // Builds the World of a bundle exactly as a local render does: LoadScene + BuildWorld over
 // the bundle's bytes.
@@ -115,8 +108,7 @@ private:
     void HandleBundle(const proto::Bundle& bundle);
     void HandleCancel(const proto::CancelTile& cancel);
     void ForwardResults();
-    void SendFailure(uint64_t renderId, int tileIndex, int attempt, const std::string& message,
-                     bool bundleError);
+    void SendFailure(const farm::TileKey& key, const std::string& message, bool bundleError);
     bool SendToCoordinator(const proto::Envelope& envelope);
     std::shared_ptr<CachedBundle> CacheLookup(const std::string& hash);
     void CacheInsert(std::shared_ptr<CachedBundle> bundle);
@@ -260,11 +252,11 @@ void Worker::Connect() {
     proto::Envelope hello;
     proto::Hello* h = hello.mutable_hello();
     h->set_protocol_version(options_.protocolVersion);
-    h->set_build_id(net::BuildId());
-    h->set_host(net::HostName());
+    h->set_build_id(farm::BuildId());
+    h->set_host(farm::HostName());
     h->set_pid(int32_t(getpid()));
     h->set_threads(options_.threads);
-    h->set_math_variant(options_.mathVariant.empty() ? net::MathVariant() : options_.mathVariant);
+    h->set_math_variant(options_.mathVariant.empty() ? farm::MathVariant() : options_.mathVariant);
     SendToCoordinator(hello);
     spdlog::debug("worker: hello sent to {}", options_.connect);
 }
@@ -308,11 +300,11 @@ void Worker::Handle(const net::Incoming& incoming) {
             heartbeat_->SetInterval(heartbeatSeconds_);
             coordinator_->SetDeadAfter(deadAfterSeconds_);
             backoff_.Reset();
-            if (w.build_id() != net::BuildId()) {
+            if (w.build_id() != farm::BuildId()) {
                 spdlog::warn(
                     "worker {}: coordinator build {} differs from this build {}; "
                     "images may not be bit-identical",
-                    workerId_, w.build_id(), net::BuildId());
+                    workerId_, w.build_id(), farm::BuildId());
             }
             spdlog::info("worker {}: joined the coordinator at {} ({} threads)", workerId_,
                          options_.connect, options_.threads);
@@ -375,13 +367,11 @@ void Worker::Handle(const net::Incoming& incoming) {
 }
 
 void Worker::HandleJob(const proto::TileJob& job) {
-    Expected<render::RenderSettings> settings = net::FromProto(job.settings());
+    Expected<render::RenderSettings> settings = farm::FromProto(job.settings());
     if (!settings.ok()) {
-        spdlog::warn("worker {}: {}: {}", workerId_,
-                     JobName(job.render_id(), job.tile_index(), job.attempt()),
+        spdlog::warn("worker {}: {}: {}", workerId_, farm::Describe(farm::FromProto(job.key())),
                      settings.status().message());
-        SendFailure(job.render_id(), job.tile_index(), job.attempt(), settings.status().message(),
-                    false);
+        SendFailure(farm::FromProto(job.key()), settings.status().message(), false);
         return;
     }
     std::shared_ptr<CachedBundle> bundle = CacheLookup(job.bundle_hash());
@@ -397,9 +387,9 @@ void Worker::HandleJob(const proto::TileJob& job) {
         return;
     }
     Job j;
-    j.renderId = job.render_id();
-    j.tileIndex = job.tile_index();
-    j.attempt = job.attempt();
+    j.renderId = job.key().render_id();
+    j.tileIndex = job.key().tile_index();
+    j.attempt = job.key().attempt();
     j.settings = *settings;
     j.bundle = std::move(bundle);
     j.generation = generation_.load();
@@ -415,12 +405,11 @@ void Worker::HandleBundle(const proto::Bundle& message) {
     }
     std::vector<proto::TileJob> jobs = std::move(waiting->second);
     waitingForBundle_.erase(waiting);
-    Expected<net::SceneBundle> bundle = net::FromProto(message);
+    Expected<farm::SceneBundle> bundle = farm::FromProto(message);
     if (!bundle.ok()) {
         spdlog::error("worker {}: {}", workerId_, bundle.status().message());
         for (const proto::TileJob& job : jobs) {
-            SendFailure(job.render_id(), job.tile_index(), job.attempt(), bundle.status().message(),
-                        true);
+            SendFailure(farm::FromProto(job.key()), bundle.status().message(), true);
         }
         return;
     }
@@ -451,13 +440,13 @@ void Worker::CacheInsert(std::shared_ptr<CachedBundle> bundle) {
 }
 
 void Worker::HandleCancel(const proto::CancelTile& cancel) {
-    const JobKey key{cancel.render_id(), cancel.tile_index(), cancel.attempt()};
-    const std::string name = JobName(cancel.render_id(), cancel.tile_index(), cancel.attempt());
+    const JobKey key = farm::FromProto(cancel.key());
+    const std::string name = farm::Describe(key);
     bool dropped = false;
     // Still waiting for its bundle: forget it.
     for (auto& [hash, jobs] : waitingForBundle_) {
         auto it = std::find_if(jobs.begin(), jobs.end(), [&](const proto::TileJob& j) {
-            return JobKey{j.render_id(), j.tile_index(), j.attempt()} == key;
+            return farm::FromProto(j.key()) == key;
         });
         if (it != jobs.end()) {
             jobs.erase(it);
@@ -480,30 +469,16 @@ void Worker::HandleCancel(const proto::CancelTile& cancel) {
     if (dropped) {
         spdlog::info("worker {}: {} cancelled before it started", workerId_, name);
         // The answer returns the job's credit: the coordinator counts one answer per job.
-        proto::Envelope failed;
-        proto::TileFailed* f = failed.mutable_tile_failed();
-        f->set_render_id(cancel.render_id());
-        f->set_tile_index(cancel.tile_index());
-        f->set_attempt(cancel.attempt());
-        f->set_message("cancelled");
-        f->set_cancelled(true);
-        SendToCoordinator(failed);
+        SendToCoordinator(farm::TileFailedMessage(key, "cancelled", farm::TileFailure::kCancelled));
     } else {
         spdlog::info("worker {}: {} cancelled while rendering (or already sent)", workerId_, name);
         cancelledOrStopping_.notify_all();
     }
 }
 
-void Worker::SendFailure(uint64_t renderId, int tileIndex, int attempt, const std::string& message,
-                         bool bundleError) {
-    proto::Envelope failed;
-    proto::TileFailed* f = failed.mutable_tile_failed();
-    f->set_render_id(renderId);
-    f->set_tile_index(tileIndex);
-    f->set_attempt(attempt);
-    f->set_message(message);
-    f->set_bundle_error(bundleError);
-    SendToCoordinator(failed);
+void Worker::SendFailure(const farm::TileKey& key, const std::string& message, bool bundleError) {
+    SendToCoordinator(farm::TileFailedMessage(
+        key, message, bundleError ? farm::TileFailure::kBundle : farm::TileFailure::kTile));
 }
 
 void Worker::ForwardResults() {
@@ -593,14 +568,10 @@ void Worker::RenderLoop(int threadIndex) {
         push.send(frame, zmq::send_flags::none);
     };
     auto fail = [&](const Job& job, const std::string& message, bool bundleError) {
-        proto::Envelope failed;
-        proto::TileFailed* f = failed.mutable_tile_failed();
-        f->set_render_id(job.renderId);
-        f->set_tile_index(job.tileIndex);
-        f->set_attempt(job.attempt);
-        f->set_message(message);
-        f->set_bundle_error(bundleError);
-        sendEnvelope(job.generation, failed);
+        sendEnvelope(job.generation,
+                     farm::TileFailedMessage(
+                         farm::TileKey{job.renderId, job.tileIndex, job.attempt}, message,
+                         bundleError ? farm::TileFailure::kBundle : farm::TileFailure::kTile));
     };
 
     for (;;) {
@@ -628,12 +599,13 @@ void Worker::RenderLoop(int threadIndex) {
         }
         if (!cached.world) {
             spdlog::error("worker: {}: cannot load the scene bundle: {}",
-                          JobName(job.renderId, job.tileIndex, job.attempt), cached.error);
+                          farm::Describe(JobKey{job.renderId, job.tileIndex, job.attempt}),
+                          cached.error);
             fail(job, cached.error, true);
             continue;
         }
         if (!renderer || rendererBundle != job.bundle ||
-            !net::SameSettings(rendererSettings, job.settings)) {
+            !farm::SameSettings(rendererSettings, job.settings)) {
             renderer = std::make_unique<render::TileRenderer>(*cached.world, job.settings);
             rendererBundle = job.bundle;
             rendererSettings = job.settings;
@@ -662,21 +634,15 @@ void Worker::RenderLoop(int threadIndex) {
         // Cancelled meanwhile: the pixels are not wanted (another copy won); a short answer
         // returns the credit without shipping them.
         if (TakeCancelled(key)) {
-            proto::Envelope cancelled;
-            proto::TileFailed* f = cancelled.mutable_tile_failed();
-            f->set_render_id(job.renderId);
-            f->set_tile_index(job.tileIndex);
-            f->set_attempt(job.attempt);
-            f->set_message("cancelled");
-            f->set_cancelled(true);
-            sendEnvelope(job.generation, cancelled);
+            sendEnvelope(
+                job.generation,
+                farm::TileFailedMessage(farm::TileKey{job.renderId, job.tileIndex, job.attempt},
+                                        "cancelled", farm::TileFailure::kCancelled));
             continue;
         }
         proto::Envelope envelope;
         proto::TileResult* r = envelope.mutable_tile_result();
-        net::ToProto(result, r);
-        r->set_render_id(job.renderId);
-        r->set_attempt(job.attempt);
+        farm::ToProto(result, farm::TileKey{job.renderId, job.tileIndex, job.attempt}, r);
         sendEnvelope(job.generation, envelope);
     }
 }

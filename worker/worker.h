@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "common/net/protocol.h"
+#include "common/farm/protocol.h"
 
 namespace rayfarm::worker {
 
@@ -20,11 +20,11 @@ struct WorkerOptions {
     double maxBackoffSeconds = 16;
     size_t bundleCacheSize = 4;  // scene bundles kept by hash across renders
     // Test hooks (hidden flags): speak another protocol version, or claim another math
-    // variant (net::MathVariant) in the hello; sleep after every tile so a fault can be
+    // variant (farm::MathVariant) in the hello; sleep after every tile so a fault can be
     // injected while a render is surely under way (a huge delay makes a straggler that still
     // heartbeats; a CancelTile or a stop ends the sleep); fail every tile.
-    uint32_t protocolVersion = net::kProtocolVersion;
-    std::string mathVariant;  // empty: this machine's (net::MathVariant)
+    uint32_t protocolVersion = farm::kProtocolVersion;
+    std::string mathVariant;  // empty: this machine's (farm::MathVariant)
     int tileDelayMs = 0;
     bool failEveryTile = false;  // report every tile as failed (a broken machine)
 };

@@ -4,8 +4,6 @@
 #include <vector>
 #include <zmq_addon.hpp>
 
-#include "common/net/protocol.h"
-
 namespace rayfarm::net {
 namespace {
 

@@ -12,6 +12,10 @@ namespace rayfarm::net {
 // Every farm message is one proto::Envelope in one frame; a ROUTER sees [routing id, frame].
 // These helpers never throw: ZeroMQ errors become `false`, malformed frames a Status.
 
+// Largest message a farm socket accepts (ZMQ_MAXMSGSIZE): a scene bundle with its meshes and
+// textures must fit; anything bigger is a broken or hostile peer and is dropped by ZeroMQ.
+inline constexpr int64_t kMaxMessageBytes = int64_t(1) << 30;
+
 struct WireCounters {
     uint64_t sent = 0;      // payload bytes handed to ZeroMQ
     uint64_t received = 0;  // payload bytes read, malformed ones included

@@ -17,23 +17,14 @@ TEST(HashTest, Fnv1aKnownVectors) {
     EXPECT_EQ(foobar.digest(), 0x85944171f73967e8ull);
 }
 
-TEST(HashTest, BundleHashDependsOnEveryPart) {
-    SceneBundle b;
-    b.mainFile = "a.sdl";
-    b.files = {{"a.sdl", "x"}, {"t.png", "yz"}};
-    const std::string h = BundleHash(b);
-    EXPECT_EQ(h.size(), 16u);
-    EXPECT_EQ(BundleHash(b), h);
-
-    SceneBundle moved = b;  // same bytes, split differently between the files
-    moved.files = {{"a.sdl", "xy"}, {"t.png", "z"}};
-    EXPECT_NE(BundleHash(moved), h);
-    SceneBundle renamed = b;
-    renamed.files = {{"a.sdl", "x"}, {"u.png", "yz"}};
-    EXPECT_NE(BundleHash(renamed), h);
-    SceneBundle nff = b;
-    nff.format = scene::SceneFormat::kNff;
-    EXPECT_NE(BundleHash(nff), h);
+TEST(HashTest, FieldsCannotBeConfused) {
+    Fnv1a64 ab_c;
+    ab_c.UpdateField("ab");
+    ab_c.UpdateField("c");
+    Fnv1a64 a_bc;
+    a_bc.UpdateField("a");
+    a_bc.UpdateField("bc");
+    EXPECT_NE(ab_c.digest(), a_bc.digest());
 }
 
 }  // namespace

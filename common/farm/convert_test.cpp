@@ -1,11 +1,11 @@
-#include "common/net/convert.h"
+#include "common/farm/convert.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-namespace rayfarm::net {
+namespace rayfarm::farm {
 namespace {
 
 render::RenderSettings OddSettings() {
@@ -100,7 +100,8 @@ TEST(ConvertTest, TileResultRoundTrip) {
     r.rays.refraction = 4;
     r.seconds = 0.125;
     proto::TileResult wire;
-    ToProto(r, &wire);
+    ToProto(r, TileKey{77, 4, 2}, &wire);
+    EXPECT_EQ(FromProto(wire.key()), (TileKey{77, 4, 2}));
     Expected<render::TileResult> back = FromProto(wire);
     ASSERT_TRUE(back.ok());
     EXPECT_EQ(back->tileIndex, 4);
@@ -140,4 +141,4 @@ TEST(ConvertTest, BundleRoundTripChecksHash) {
 }
 
 }  // namespace
-}  // namespace rayfarm::net
+}  // namespace rayfarm::farm

@@ -3,11 +3,12 @@
 #include <cstdint>
 #include <string>
 
-namespace rayfarm::net {
+namespace rayfarm::farm {
 
 // The version of proto/rayfarm.proto as spoken on the wire. A coordinator refuses a worker
 // of another version (both are named in the refusal); bump it on any incompatible change.
-inline constexpr uint32_t kProtocolVersion = 1;
+// Version 2: the (render, tile, attempt) triple became one TileKey message.
+inline constexpr uint32_t kProtocolVersion = 2;
 
 // The build a peer runs (the git revision CMake saw). Two builds of different sources may
 // round differently and break bit-identical assembly, so a mismatch is warned about.
@@ -22,8 +23,4 @@ std::string MathVariant();
 // This machine's host name, for logs and stats ("unknown" if it cannot be read).
 std::string HostName();
 
-// Largest message a farm socket accepts (ZMQ_MAXMSGSIZE): a scene bundle with its meshes and
-// textures must fit; anything bigger is a broken or hostile peer and is dropped by ZeroMQ.
-inline constexpr int64_t kMaxMessageBytes = int64_t(1) << 30;
-
-}  // namespace rayfarm::net
+}  // namespace rayfarm::farm

@@ -3,14 +3,15 @@
 #include <string>
 #include <vector>
 
+#include "common/farm/bundle.h"
+#include "common/farm/tile_key.h"
 #include "common/geometry/vec.h"
-#include "common/net/hash.h"
 #include "common/render/settings.h"
 #include "common/render/tile.h"
 #include "common/util/status.h"
 #include "proto/rayfarm.pb.h"
 
-namespace rayfarm::net {
+namespace rayfarm::farm {
 
 // Conversions between the wire messages and the render types. Every *FromProto validates what
 // a peer sent, so a malformed message becomes a Status naming the problem instead of tripping
@@ -32,8 +33,8 @@ std::string PackColors(const std::vector<Color>& colors);
 // Errors when the byte count is not a multiple of 12.
 Status UnpackColors(const std::string& bytes, std::vector<Color>* out);
 
-// Fills the tile fields of `out` (render id, attempt are the caller's).
-void ToProto(const render::TileResult& result, proto::TileResult* out);
+// `key` names the copy the pixels answer (key.tileIndex == result.tileIndex).
+void ToProto(const render::TileResult& result, const TileKey& key, proto::TileResult* out);
 // Errors on malformed pixel payloads; shape checks against the layout are the Assembler's.
 Expected<render::TileResult> FromProto(const proto::TileResult& in);
 
@@ -43,4 +44,4 @@ void ToProto(const SceneBundle& bundle, const std::string& hash, proto::Bundle* 
 // not match the announced hash.
 Expected<SceneBundle> FromProto(const proto::Bundle& in);
 
-}  // namespace rayfarm::net
+}  // namespace rayfarm::farm

@@ -1,10 +1,10 @@
-#include "common/net/convert.h"
+#include "common/farm/convert.h"
 
 #include <bit>
 #include <cmath>
 #include <cstring>
 
-namespace rayfarm::net {
+namespace rayfarm::farm {
 namespace {
 
 static_assert(sizeof(Color) == 3 * sizeof(float), "Color must be three packed floats");
@@ -148,8 +148,8 @@ Status UnpackColors(const std::string& bytes, std::vector<Color>* out) {
     return Status::Ok();
 }
 
-void ToProto(const render::TileResult& result, proto::TileResult* out) {
-    out->set_tile_index(result.tileIndex);
+void ToProto(const render::TileResult& result, const TileKey& key, proto::TileResult* out) {
+    ToProto(key, out->mutable_key());
     out->set_x0(result.rect.x0);
     out->set_y0(result.rect.y0);
     out->set_x1(result.rect.x1);
@@ -162,7 +162,7 @@ void ToProto(const render::TileResult& result, proto::TileResult* out) {
 
 Expected<render::TileResult> FromProto(const proto::TileResult& in) {
     render::TileResult result;
-    result.tileIndex = in.tile_index();
+    result.tileIndex = in.key().tile_index();
     result.rect = render::TileRect{in.x0(), in.y0(), in.x1(), in.y1()};
     Status status = UnpackColors(in.interior_pixels(), &result.interiorPixels);
     if (!status.ok()) return Status::Error("interior pixels: " + status.message());
@@ -211,4 +211,4 @@ Expected<SceneBundle> FromProto(const proto::Bundle& in) {
     return bundle;
 }
 
-}  // namespace rayfarm::net
+}  // namespace rayfarm::farm

@@ -1,4 +1,4 @@
-#include "common/net/protocol.h"
+#include "common/farm/protocol.h"
 
 #include <unistd.h>
 
@@ -8,7 +8,7 @@
 #define RAYFARM_GIT_REV "unknown"
 #endif
 
-namespace rayfarm::net {
+namespace rayfarm::farm {
 
 std::string BuildId() { return RAYFARM_GIT_REV; }
 
@@ -27,4 +27,4 @@ std::string HostName() {
     return std::string(name.data());
 }
 
-}  // namespace rayfarm::net
+}  // namespace rayfarm::farm

@@ -1,0 +1,29 @@
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "common/scene/load_scene.h"
+#include "common/util/status.h"
+
+namespace rayfarm::farm {
+
+// The scene and every asset it references, by resolved name: what the coordinator ships.
+// Workers cache bundles by content hash (BundleHash), so a farm that renders the same scene
+// twice ships it once.
+struct SceneBundle {
+    std::string mainFile;  // resolved name of the top-level scene file
+    scene::SceneFormat format = scene::SceneFormat::kSdl;
+    std::map<std::string, std::string> files;  // resolved name -> bytes (includes mainFile)
+};
+
+// The content hash of a bundle as 16 lower-case hex digits: FNV-1a 64 over the format, the
+// main file's name and every (name, bytes) pair in name order, each length-prefixed.
+std::string BundleHash(const SceneBundle& bundle);
+
+// Builds a bundle by loading the scene through a recording file source: the scene file, its
+// includes and meshes (read by the parser) and the texture of every material (what BuildWorld
+// reads). Errors are the parser's, or name the texture that cannot be read.
+Expected<SceneBundle> BundleFromDisk(const std::string& path, scene::SceneFormat format);
+
+}  // namespace rayfarm::farm
