@@ -39,15 +39,22 @@ struct FarmProgress {
 struct FarmOptions {
     int localWorkers = 0;  // rayfarm-worker processes to start on this machine
     int threadsPerWorker = 1;
-    std::string listen;                // extra endpoint for remote workers, e.g. tcp://*:5555;
-                                       // empty = none (local workers use a private ipc://)
-    std::string workerBinary;          // path of rayfarm-worker; default: beside the running
-                                       // executable
-    double workerTimeoutSeconds = 30;  // no usable worker for this long (at start, or all
-                                       // dead): fail
+    std::string listen;        // extra endpoint for remote workers, e.g. tcp://*:5555;
+                               // empty = none (local workers use a private ipc://)
+    std::string workerBinary;  // path of rayfarm-worker; default: beside the running
+                               // executable
+    // No usable worker for this long (at start, or all dead): fail. Long enough for remote
+    // workers to be started by hand or by a cluster's scheduler after the render begins.
+    double workerTimeoutSeconds = 30;
+    // A message each way at least this often when there is nothing else to say: a second costs
+    // nothing on the wire and lets a dead peer be noticed within a few seconds.
     double heartbeatSeconds = 1;
-    double deadAfterSeconds = 5;  // a worker silent this long is dead; its tiles requeued
-    int maxTileAttempts = 3;      // failures of one tile, and of one worker, tolerated
+    // A worker silent this long is dead and its tiles requeued: five missed heartbeats, so one
+    // slow moment (a swapping machine, a lost packet) is not taken for a death.
+    double deadAfterSeconds = 5;
+    // Failures of one tile, and of one worker, tolerated: a tile that fails on three workers
+    // is broken, not unlucky, and a worker that fails three tiles is blocked.
+    int maxTileAttempts = 3;
     // Jobs a worker keeps in flight per render thread: one rendering, the rest queued so no
     // thread waits for a round trip. A worker that finishes faster returns its credits sooner
     // and so takes more tiles.

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <thread>
@@ -16,6 +17,17 @@
 #include "common/util/stopwatch.h"
 
 namespace rayfarm::coordinator {
+
+PrivateDir::PrivateDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "rayfarm-XXXXXX").string();
+    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
+}
+
+PrivateDir::~PrivateDir() {
+    if (path_.empty()) return;
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+}
 
 std::string DefaultWorkerBinary() {
     std::error_code error;

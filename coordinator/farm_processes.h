@@ -9,6 +9,20 @@
 
 namespace rayfarm::coordinator {
 
+// A private folder (mode 0700, from mkdtemp) for the local workers' ipc:// endpoint, removed
+// on every way out. path() is empty when it could not be made.
+class PrivateDir {
+public:
+    PrivateDir();
+    PrivateDir(const PrivateDir&) = delete;
+    PrivateDir& operator=(const PrivateDir&) = delete;
+    ~PrivateDir();
+    const std::string& path() const { return path_; }
+
+private:
+    std::string path_;
+};
+
 // The rayfarm-worker beside the running executable (/proc/self/exe's folder).
 std::string DefaultWorkerBinary();
 

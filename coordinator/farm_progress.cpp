@@ -4,6 +4,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+
+#include "common/util/log.h"
 
 namespace rayfarm::coordinator {
 namespace {
@@ -89,6 +92,23 @@ void ProgressPrinter::Finish(const FarmProgress& progress) {
         std::fprintf(out_, "farm: %s\n", FormatProgress(progress, 1000).c_str());
     }
     std::fflush(out_);
+}
+
+void WritePreview(const std::string& path, const image::Image& preview, const std::string& note) {
+    // The temporary name keeps the extension: it picks the format.
+    const std::filesystem::path target(path);
+    const std::filesystem::path temp =
+        target.parent_path() /
+        ("." + target.filename().string() + ".partial" + target.extension().string());
+    image::WriteOptions write;
+    write.metadata["rayfarm:preview"] = note;
+    Status status = image::WriteImage(temp.string(), preview, write);
+    std::error_code error;
+    if (status.ok()) std::filesystem::rename(temp, target, error);
+    if (!status.ok() || error) {
+        spdlog::warn("farm: preview {}: {}", path,
+                     status.ok() ? error.message() : status.message());
+    }
 }
 
 }  // namespace rayfarm::coordinator

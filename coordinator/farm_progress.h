@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "common/image/image.h"
 #include "common/util/stopwatch.h"
 #include "coordinator/farm.h"
 
@@ -28,5 +29,10 @@ private:
     int lastDone_ = -1;
     bool drawn_ = false;
 };
+
+// Writes the partial image to `path` through a temporary file renamed over it, so a viewer
+// never sees half a file; `note` ("12/40 tiles") goes into its metadata. Failures are logged
+// as warnings: a preview never stops a render.
+void WritePreview(const std::string& path, const image::Image& preview, const std::string& note);
 
 }  // namespace rayfarm::coordinator

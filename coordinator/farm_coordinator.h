@@ -1,0 +1,109 @@
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+#include <zmq.hpp>
+
+#include "common/farm/bundle.h"
+#include "common/farm/tile_key.h"
+#include "common/net/framing.h"
+#include "common/net/heartbeat.h"
+#include "common/render/assembler.h"
+#include "common/render/filter.h"
+#include "common/util/stopwatch.h"
+#include "coordinator/farm.h"
+#include "coordinator/farm_processes.h"
+#include "coordinator/farm_progress.h"
+#include "coordinator/tile_book.h"
+
+// The broker behind RenderOnFarm, shared by farm.cpp (start, loop, timers, output) and
+// farm_messages.cpp (answering each message); nothing else includes it. It owns the socket,
+// decodes, keeps the workers' connections (liveness, heartbeats, stats) and asks the TileBook
+// what to deal, requeue, fence, back up, expire or block.
+
+namespace rayfarm::coordinator {
+
+// One connected worker, as the broker sees it: its connection and its statistics. Its
+// credit, tiles and failures are in the TileBook, under the same peer.
+struct WorkerConnection {
+    std::string peer;  // ROUTER routing id
+    WorkerStats stats;
+    net::Liveness liveness;
+    net::HeartbeatTimer heartbeat;
+    util::Stopwatch joined;
+};
+
+class Coordinator {
+public:
+    // Errors of Run() are RenderOnFarm's (farm.h).
+    Coordinator(const farm::SceneBundle& bundle, const render::RenderSettings& settings,
+                const FarmOptions& options);
+
+    Expected<FarmOutput> Run();
+
+private:
+    Status Start();
+    Status BindAndStartLocalWorkers();
+    Status Loop();
+    // Answering messages (farm_messages.cpp).
+    void HandleMessage(const net::Incoming& incoming);
+    void HandleBody(WorkerConnection& worker, const proto::Envelope& e);
+    void HandleHello(const std::string& peer, const proto::Hello& hello);
+    void HandleCredit(WorkerConnection& worker, int count);
+    void HandleBundleRequest(WorkerConnection& worker, const std::string& hash);
+    Status HandleResult(WorkerConnection& worker, const proto::TileResult& result);
+    Status HandleFailure(WorkerConnection& worker, const proto::TileFailed& failed);
+    // The loop's timers and the book's orders (farm.cpp).
+    void Dispatch();
+    void SendOrders();
+    void Retire(WorkerConnection& worker, const std::string& state);
+    void CheckLiveness(net::Clock::time_point now);
+    void CheckLocalProcesses();
+    Status CheckTimeout(net::Clock::time_point now);
+    std::string NoWorkerMessage() const;
+    void ReleaseAll();
+    void Report(bool final);
+    FarmProgress Progress() const;
+    FarmOutput Output();
+    bool SendTo(const std::string& peer, const proto::Envelope& envelope);
+    WorkerConnection* Find(const std::string& peer);
+    std::string Short() const { return farm::ShortRenderId(renderId_); }
+
+    const farm::SceneBundle& bundle_;
+    const render::RenderSettings settings_;
+    const FarmOptions& options_;
+    util::Stopwatch clock_;
+    render::Filter filter_;
+    render::FrameLayout layout_;
+    render::Assembler assembler_;
+    const uint64_t renderId_;
+    TileBook book_;
+    std::string bundleHash_;
+    proto::Envelope bundleMessage_;
+    proto::RenderSettings settingsMessage_;
+
+    zmq::context_t context_;
+    zmq::socket_t router_;
+    net::WireCounters counters_;
+    PrivateDir privateDir_;
+    LocalWorkers local_;
+    std::vector<std::string> localExits_;
+
+    std::map<std::string, WorkerConnection> workers_;  // by routing id
+    std::vector<WorkerStats> retired_;
+    std::vector<std::string> joinOrder_;  // worker ids, for the output
+    int nextWorkerNumber_ = 1;
+    std::vector<std::string> refusals_;
+    std::vector<std::string> warnings_;
+    net::Clock::time_point lastUsable_;
+    int bundlesSent_ = 0;
+    std::optional<Status> fatal_;
+
+    ProgressPrinter progress_;
+    util::Stopwatch sinceProgress_;
+    util::Stopwatch sincePreview_;
+};
+
+}  // namespace rayfarm::coordinator

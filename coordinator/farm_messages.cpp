@@ -1,0 +1,190 @@
+#include <unistd.h>
+
+#include <algorithm>
+
+#include "common/farm/convert.h"
+#include "common/farm/protocol.h"
+#include "common/util/log.h"
+#include "coordinator/farm_coordinator.h"
+#include "coordinator/farm_hello.h"
+
+// How the coordinator answers each message a worker sends. Every byte from the network is
+// hostile: a malformed or unexpected message is logged and answered, never fatal; only a
+// bundle that cannot be loaded, or a tile that keeps failing, ends the render.
+
+namespace rayfarm::coordinator {
+namespace {
+
+proto::Envelope ProtocolError(const std::string& message, bool reconnect = false) {
+    proto::Envelope error;
+    error.mutable_protocol_error()->set_message(message);
+    error.mutable_protocol_error()->set_reconnect(reconnect);
+    return error;
+}
+
+}  // namespace
+
+void Coordinator::HandleMessage(const net::Incoming& incoming) {
+    WorkerConnection* worker = Find(incoming.peer);
+    if (!incoming.status.ok()) {
+        spdlog::warn("farm: render {}: worker {}: {}", Short(),
+                     worker ? worker->stats.id : "unknown peer", incoming.status.message());
+        SendTo(incoming.peer, ProtocolError(incoming.status.message()));
+        if (worker) worker->liveness.Heard(net::Clock::now());
+        return;
+    }
+    const proto::Envelope& e = incoming.envelope;
+    if (e.has_hello()) {
+        HandleHello(incoming.peer, e.hello());
+        return;
+    }
+    if (!worker) {
+        // A worker we declared dead, or one from before a coordinator restart: it must say
+        // hello again (on a fresh connection) before it gets work.
+        if (e.has_goodbye() || e.has_protocol_error()) return;
+        spdlog::debug("farm: render {}: {} from an unknown peer; asking it to reconnect", Short(),
+                      net::BodyName(e));
+        SendTo(incoming.peer, ProtocolError("unknown worker: say hello again", true));
+        return;
+    }
+    worker->liveness.Heard(net::Clock::now());
+    HandleBody(*worker, e);
+}
+
+void Coordinator::HandleBody(WorkerConnection& worker, const proto::Envelope& e) {
+    Status status = Status::Ok();
+    switch (e.body_case()) {
+        case proto::Envelope::kHeartbeat:
+            break;
+        case proto::Envelope::kCredit:
+            HandleCredit(worker, e.credit().count());
+            break;
+        case proto::Envelope::kBundleRequest:
+            HandleBundleRequest(worker, e.bundle_request().hash());
+            break;
+        case proto::Envelope::kTileResult:
+            status = HandleResult(worker, e.tile_result());
+            break;
+        case proto::Envelope::kTileFailed:
+            status = HandleFailure(worker, e.tile_failed());
+            break;
+        case proto::Envelope::kGoodbye:
+            spdlog::info("farm: render {}: worker {} leaves ({}); {} tiles go back to the queue",
+                         Short(), worker.stats.id, e.goodbye().reason(),
+                         book_.InFlight(worker.peer));
+            Retire(worker, "left");
+            break;
+        case proto::Envelope::kProtocolError:
+            spdlog::warn("farm: render {}: worker {} reports: {}", Short(), worker.stats.id,
+                         e.protocol_error().message());
+            break;
+        default:
+            spdlog::warn("farm: render {}: worker {}: unexpected {}; ignored", Short(),
+                         worker.stats.id, net::BodyName(e));
+            SendTo(worker.peer, ProtocolError(std::string("unexpected ") + net::BodyName(e)));
+            break;
+    }
+    if (!status.ok()) fatal_ = status;
+}
+
+void Coordinator::HandleCredit(WorkerConnection& worker, int count) {
+    if (!book_.Credit(worker.peer, count)) {
+        spdlog::warn("farm: render {}: worker {}: credit of {} ignored", Short(), worker.stats.id,
+                     count);
+    }
+}
+
+void Coordinator::HandleBundleRequest(WorkerConnection& worker, const std::string& hash) {
+    if (hash != bundleHash_) {
+        SendTo(worker.peer, ProtocolError("no scene bundle " + hash));
+        return;
+    }
+    spdlog::info("farm: render {}: sending scene bundle {} to worker {}", Short(), bundleHash_,
+                 worker.stats.id);
+    SendTo(worker.peer, bundleMessage_);
+    ++bundlesSent_;
+}
+
+void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello) {
+    if (const std::string reason = RefusalOf(hello); !reason.empty()) {
+        spdlog::error("farm: render {}: refused: {}", Short(), reason);
+        refusals_.push_back(reason);
+        proto::Envelope refused;
+        refused.mutable_refused()->set_reason(reason);
+        SendTo(peer, refused);
+        return;
+    }
+    // The same connection saying hello twice: start it over.
+    if (WorkerConnection* existing = Find(peer)) Retire(*existing, "left");
+    const auto now = net::Clock::now();
+    WorkerConnection w{peer,
+                       {},
+                       net::Liveness(options_.deadAfterSeconds, now),
+                       net::HeartbeatTimer(options_.heartbeatSeconds, now),
+                       {}};
+    w.stats.id = "w" + std::to_string(nextWorkerNumber_++);
+    w.stats.host = hello.host();
+    w.stats.pid = hello.pid();
+    w.stats.threads = hello.threads();
+    w.stats.local = hello.host() == farm::HostName() && local_.Owns(pid_t(hello.pid()));
+    w.stats.state = "working";
+    for (const std::string& warning : DifferencesOf(w.stats.id, hello)) {
+        spdlog::warn("farm: render {}: {}", Short(), warning);
+        warnings_.push_back(warning);
+    }
+    spdlog::info("farm: render {}: worker {} joined from {} ({} threads{})", Short(), w.stats.id,
+                 WhereFrom(hello), hello.threads(), w.stats.local ? ", local" : "");
+    joinOrder_.push_back(w.stats.id);
+    book_.Join(peer, w.stats.id);
+
+    proto::Envelope welcome;
+    proto::Welcome* m = welcome.mutable_welcome();
+    m->set_worker_id(w.stats.id);
+    m->set_protocol_version(farm::kProtocolVersion);
+    m->set_build_id(farm::BuildId());
+    m->set_heartbeat_seconds(options_.heartbeatSeconds);
+    m->set_dead_after_seconds(options_.deadAfterSeconds);
+    m->set_credits_per_thread(std::max(1, options_.creditsPerWorker));
+    workers_.insert_or_assign(peer, std::move(w));
+    SendTo(peer, welcome);
+}
+
+Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResult& message) {
+    const farm::TileKey key = farm::FromProto(message.key());
+    if (!book_.Answer(worker.peer, key)) {
+        spdlog::debug("farm: render {}: worker {}: late result for tile {} attempt {} dropped",
+                      Short(), worker.stats.id, key.tileIndex, key.attempt);
+        return Status::Ok();
+    }
+    Expected<render::TileResult> result = farm::FromProto(message);
+    Status status = result.ok() ? assembler_.Add(*result) : result.status();
+    if (!status.ok()) {
+        // A malformed result is this attempt failing: retry elsewhere.
+        return book_.Fail(worker.peer, key, "malformed result: " + status.message());
+    }
+    book_.Accept(worker.peer, key);
+    worker.stats.tiles += 1;
+    worker.stats.rays += result->rays;
+    worker.stats.busySeconds += result->seconds;
+    spdlog::trace("farm: render {}: worker {}: tile {} attempt {} done", Short(), worker.stats.id,
+                  key.tileIndex, key.attempt);
+    return Status::Ok();
+}
+
+Status Coordinator::HandleFailure(WorkerConnection& worker, const proto::TileFailed& failed) {
+    const farm::TileKey key = farm::FromProto(failed.key());
+    const bool held = book_.Answer(worker.peer, key);
+    if (failed.bundle_error() && key.renderId == renderId_) {
+        // The bundle is the same bytes everywhere: no other worker can do better.
+        return Status::Error("worker " + worker.stats.id + " on " + worker.stats.host +
+                             " cannot load the scene: " + failed.message());
+    }
+    if (!held) {
+        spdlog::debug("farm: render {}: worker {}: stale failure of tile {} attempt {} ignored",
+                      Short(), worker.stats.id, key.tileIndex, key.attempt);
+        return Status::Ok();
+    }
+    return book_.Fail(worker.peer, key, failed.message());
+}
+
+}  // namespace rayfarm::coordinator

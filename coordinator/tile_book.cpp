@@ -1,0 +1,313 @@
+#include "coordinator/tile_book.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "common/util/check.h"
+#include "common/util/log.h"
+
+namespace rayfarm::coordinator {
+
+TileBook::TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules, Now now)
+    : renderId_(renderId), rules_(rules), now_(std::move(now)), tiles_(size_t(tileCount)) {
+    for (int i = 0; i < tileCount; ++i) pending_.push_back(i);
+}
+
+void TileBook::Join(const std::string& peer, const std::string& name) {
+    WorkerBook worker;
+    worker.name = name;
+    workers_.insert_or_assign(peer, std::move(worker));
+}
+
+void TileBook::Leave(const std::string& peer) {
+    WorkerBook* worker = Find(peer);
+    if (!worker) return;
+    // Its copies are void whatever happens next; a tile whose other copy still runs on
+    // another worker waits for that one instead of going back to the queue.
+    for (int index : worker->inFlight) {
+        Tile& tile = tiles_[size_t(index)];
+        if (tile.stage != Stage::kOut) continue;
+        std::erase_if(tile.copies, [&](const Copy& c) { return c.peer == peer; });
+        if (tile.copies.empty()) Requeue(index);
+    }
+    workers_.erase(peer);
+}
+
+bool TileBook::Credit(const std::string& peer, int count) {
+    WorkerBook* worker = Find(peer);
+    if (!worker || count < 0 || count > kMaxCreditRequest) return false;
+    worker->maxCredits = std::max(worker->maxCredits, worker->credits + count);
+    worker->credits += count;
+    return true;
+}
+
+bool TileBook::Answer(const std::string& peer, const farm::TileKey& key) {
+    WorkerBook* worker = Find(peer);
+    if (!worker) return false;
+    // Every answer returns the credit its job took, whether the book still wants it or not.
+    worker->credits = std::min(worker->credits + 1, std::max(1, worker->maxCredits));
+    const Tile* tile = Find(key);
+    return tile && tile->stage == Stage::kOut && FindCopy(*tile, peer, key.attempt) != nullptr;
+}
+
+void TileBook::Accept(const std::string& peer, const farm::TileKey& key) {
+    Tile* tile = Find(key);
+    RAYFARM_CHECK(tile && FindCopy(*tile, peer, key.attempt));
+    const Copy& winner = *FindCopy(*tile, peer, key.attempt);
+    latencies_.push_back(net::SecondsBetween(winner.dealt, now_()));
+    if (winner.backup) {
+        ++counters_.backupWins;
+        spdlog::info("farm: render {}: worker {}: backup copy of tile {} won",
+                     farm::ShortRenderId(renderId_), NameOf(peer), key.tileIndex);
+    }
+    std::erase(Find(peer)->inFlight, key.tileIndex);
+    const std::vector<Copy> copies = std::move(tile->copies);
+    tile->copies.clear();
+    tile->stage = Stage::kDone;
+    ++done_;
+    for (const Copy& copy : copies) {
+        if (copy.peer != peer || copy.attempt != key.attempt) {
+            Cancel(key.tileIndex, copy, "the other copy finished first");
+        }
+    }
+}
+
+Status TileBook::Fail(const std::string& peer, const farm::TileKey& key,
+                      const std::string& message) {
+    Tile* tile = Find(key);
+    RAYFARM_CHECK(tile && FindCopy(*tile, peer, key.attempt));
+    std::erase(Find(peer)->inFlight, key.tileIndex);
+    std::erase_if(tile->copies,
+                  [&](const Copy& c) { return c.peer == peer && c.attempt == key.attempt; });
+    spdlog::warn("farm: render {}: worker {}: tile {} attempt {} failed: {}",
+                 farm::ShortRenderId(renderId_), NameOf(peer), key.tileIndex, key.attempt, message);
+    return RecordFailure(key.tileIndex, peer, message);
+}
+
+Status TileBook::ExpireDeadlines() {
+    if (rules_.tileTimeoutSeconds <= 0) return Status::Ok();
+    const auto now = now_();
+    for (int index = 0; index < tileCount(); ++index) {
+        Tile& tile = tiles_[size_t(index)];
+        if (tile.stage != Stage::kOut) continue;
+        std::vector<Copy> expired;
+        std::erase_if(tile.copies, [&](const Copy& c) {
+            const bool late = net::SecondsBetween(c.dealt, now) > rules_.tileTimeoutSeconds;
+            if (late) expired.push_back(c);
+            return late;
+        });
+        for (const Copy& copy : expired) {
+            char message[96];
+            std::snprintf(message, sizeof message, "no result within the %g s tile deadline",
+                          rules_.tileTimeoutSeconds);
+            ++counters_.tilesTimedOut;
+            spdlog::warn("farm: render {}: worker {}: tile {} attempt {}: {}",
+                         farm::ShortRenderId(renderId_), NameOf(copy.peer), index, copy.attempt,
+                         message);
+            Cancel(index, copy, "past its deadline");
+            RAYFARM_RETURN_IF_ERROR(RecordFailure(index, copy.peer, message));
+        }
+    }
+    return Status::Ok();
+}
+
+void TileBook::Deal() {
+    std::vector<std::string> skipped;  // nothing in the queue suits them this round
+    while (!pending_.empty()) {
+        const std::string peer = RichestWorker(skipped);
+        if (peer.empty()) return;
+        const int index = PickTile(peer);
+        if (index < 0) {
+            skipped.push_back(peer);
+            continue;
+        }
+        pending_.erase(std::find(pending_.begin(), pending_.end(), index));
+        DealCopy(index, peer, false);
+    }
+    // Only an empty queue gets here (a worker with credit and nothing to take returned
+    // above), so a backup never delays a tile that has not been dealt yet.
+    if (rules_.speculate) DealBackups(skipped);
+}
+
+std::vector<Order> TileBook::TakeOrders() {
+    std::vector<Order> orders = std::move(orders_);
+    orders_.clear();
+    return orders;
+}
+
+bool TileBook::Blocked(const std::string& peer) const {
+    auto it = workers_.find(peer);
+    return it != workers_.end() && it->second.blocked;
+}
+
+int TileBook::InFlight(const std::string& peer) const {
+    auto it = workers_.find(peer);
+    return it == workers_.end() ? 0 : int(it->second.inFlight.size());
+}
+
+int TileBook::UsableWorkers() const {
+    return int(std::count_if(workers_.begin(), workers_.end(),
+                             [](const auto& entry) { return !entry.second.blocked; }));
+}
+
+int TileBook::ReadyWorkers() const {
+    return int(std::count_if(workers_.begin(), workers_.end(),
+                             [](const auto& entry) { return entry.second.maxCredits > 0; }));
+}
+
+TileBook::Tile* TileBook::Find(const farm::TileKey& key) {
+    if (key.renderId != renderId_ || key.tileIndex < 0 || key.tileIndex >= tileCount()) {
+        return nullptr;
+    }
+    return &tiles_[size_t(key.tileIndex)];
+}
+
+TileBook::WorkerBook* TileBook::Find(const std::string& peer) {
+    auto it = workers_.find(peer);
+    return it == workers_.end() ? nullptr : &it->second;
+}
+
+const TileBook::Copy* TileBook::FindCopy(const Tile& tile, const std::string& peer,
+                                         int attempt) const {
+    for (const Copy& copy : tile.copies) {
+        if (copy.peer == peer && copy.attempt == attempt) return &copy;
+    }
+    return nullptr;
+}
+
+std::string TileBook::RichestWorker(const std::vector<std::string>& skipped) const {
+    // The most credit: it has the most room, and a fast worker, returning credits sooner,
+    // comes up more often.
+    const WorkerBook* best = nullptr;
+    std::string bestPeer;
+    for (const auto& [peer, w] : workers_) {
+        if (w.blocked || w.credits <= 0) continue;
+        if (std::find(skipped.begin(), skipped.end(), peer) != skipped.end()) continue;
+        if (!best || w.credits > best->credits) {
+            best = &w;
+            bestPeer = peer;
+        }
+    }
+    return bestPeer;
+}
+
+int TileBook::PickTile(const std::string& peer) const {
+    // The first pending tile that did not just fail on this worker: a failed tile is retried
+    // elsewhere whenever there is an elsewhere.
+    if (UsableWorkers() <= 1) return pending_.empty() ? -1 : pending_.front();
+    for (int index : pending_) {
+        if (tiles_[size_t(index)].lastFailedPeer != peer) return index;
+    }
+    return -1;
+}
+
+double TileBook::BackupThresholdSeconds() {
+    if (!latencies_.empty() && latencies_.size() != medianOf_) {
+        std::vector<double> sorted = latencies_;
+        auto middle = sorted.begin() + std::ptrdiff_t(sorted.size() / 2);
+        std::nth_element(sorted.begin(), middle, sorted.end());
+        medianLatency_ = *middle;
+        medianOf_ = latencies_.size();
+    }
+    return std::max(rules_.speculateAfterSeconds, rules_.speculateMedianMultiple * medianLatency_);
+}
+
+int TileBook::OldestStraggler(const std::string& peer, double threshold) const {
+    // The oldest lone copy is the likeliest to be stuck, and holds up the end the longest.
+    const auto now = now_();
+    int oldest = -1;
+    double oldestAge = threshold;
+    for (int index = 0; index < tileCount(); ++index) {
+        const Tile& t = tiles_[size_t(index)];
+        if (t.stage != Stage::kOut || t.copies.size() != 1 || t.copies[0].peer == peer) continue;
+        const double age = net::SecondsBetween(t.copies[0].dealt, now);
+        if (age >= oldestAge) {
+            oldest = index;
+            oldestAge = age;
+        }
+    }
+    return oldest;
+}
+
+// Runs when the queue is empty, so a backup only ever takes credit no pending tile wants.
+void TileBook::DealBackups(std::vector<std::string>& skipped) {
+    double threshold = -1;  // computed on first need: most calls find no free credit
+    for (;;) {
+        const std::string peer = RichestWorker(skipped);
+        if (peer.empty()) return;
+        if (threshold < 0) threshold = BackupThresholdSeconds();
+        const int index = OldestStraggler(peer, threshold);
+        if (index < 0) {
+            skipped.push_back(peer);
+            continue;
+        }
+        const Copy& original = tiles_[size_t(index)].copies[0];
+        spdlog::info(
+            "farm: render {}: tile {} attempt {} out on worker {} for {:.1f} s (backup after "
+            "{:.1f} s): backup copy to worker {}",
+            farm::ShortRenderId(renderId_), index, original.attempt, NameOf(original.peer),
+            net::SecondsBetween(original.dealt, now_()), threshold, NameOf(peer));
+        ++counters_.backupCopies;
+        DealCopy(index, peer, true);
+    }
+}
+
+void TileBook::DealCopy(int index, const std::string& peer, bool backup) {
+    Tile& tile = tiles_[size_t(index)];
+    WorkerBook& worker = *Find(peer);
+    tile.stage = Stage::kOut;
+    tile.attempts += 1;
+    tile.copies.push_back({peer, tile.attempts, now_(), backup});
+    worker.credits -= 1;
+    worker.inFlight.push_back(index);
+    orders_.push_back({Order::Kind::kDeal, peer, farm::TileKey{renderId_, index, tile.attempts}});
+}
+
+void TileBook::Cancel(int index, const Copy& copy, const std::string& why) {
+    WorkerBook* holder = Find(copy.peer);
+    if (!holder) return;
+    std::erase(holder->inFlight, index);
+    spdlog::info("farm: render {}: worker {}: tile {} attempt {} cancelled: {}",
+                 farm::ShortRenderId(renderId_), holder->name, index, copy.attempt, why);
+    orders_.push_back(
+        {Order::Kind::kCancel, copy.peer, farm::TileKey{renderId_, index, copy.attempt}});
+}
+
+Status TileBook::RecordFailure(int index, const std::string& peer, const std::string& message) {
+    Tile& tile = tiles_[size_t(index)];
+    ++counters_.tileFailures;
+    ++tile.failures;
+    WorkerBook* worker = Find(peer);
+    if (worker) {
+        ++worker->failures;
+        tile.lastFailedPeer = peer;
+    }
+    if (tile.failures >= rules_.maxTileAttempts) {
+        return Status::Error("tile " + std::to_string(index) + " failed " +
+                             std::to_string(tile.failures) + " times; last on worker " +
+                             NameOf(peer) + ": " + message);
+    }
+    // While the other copy still runs, it is the retry.
+    if (tile.copies.empty() && tile.stage == Stage::kOut) Requeue(index);
+    if (worker && worker->failures >= rules_.maxTileAttempts && !worker->blocked) {
+        worker->blocked = true;
+        spdlog::warn("farm: render {}: worker {} failed {} tiles; it gets no more",
+                     farm::ShortRenderId(renderId_), worker->name, worker->failures);
+    }
+    return Status::Ok();
+}
+
+void TileBook::Requeue(int index) {
+    Tile& tile = tiles_[size_t(index)];
+    tile.stage = Stage::kPending;
+    tile.copies.clear();
+    pending_.push_front(index);  // requeued tiles first: they hold up the end of the render
+    ++counters_.tilesRequeued;
+}
+
+std::string TileBook::NameOf(const std::string& peer) const {
+    auto it = workers_.find(peer);
+    return it == workers_.end() ? "(gone)" : it->second.name;
+}
+
+}  // namespace rayfarm::coordinator

@@ -1,0 +1,177 @@
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/farm/tile_key.h"
+#include "common/net/heartbeat.h"
+#include "common/util/status.h"
+
+namespace rayfarm::coordinator {
+
+// Credit a worker may ask for in one Credit message; more is a broken or hostile peer and is
+// ignored. 4096 is far above any real machine's render threads times credits per thread.
+inline constexpr int kMaxCreditRequest = 4096;
+
+// The rules of dealing, from FarmOptions (which documents each).
+struct TileBookRules {
+    int maxTileAttempts = 3;  // failures of one tile, and of one worker, tolerated
+    bool speculate = true;
+    double speculateAfterSeconds = 2;
+    double speculateMedianMultiple = 3;
+    double tileTimeoutSeconds = 0;  // 0: no deadline
+};
+
+// What the book asks the broker to send. The book never touches a socket: the broker drains
+// these after every call and turns each into a message.
+struct Order {
+    enum class Kind {
+        kDeal,    // send TileJob `key` to `peer`
+        kCancel,  // send CancelTile `key` to `peer`: that copy is no longer wanted
+    };
+    Kind kind;
+    std::string peer;
+    farm::TileKey key;
+
+    bool operator==(const Order&) const = default;
+};
+
+// The farm's bookkeeping of one render, without sockets: which tile is pending, out (on which
+// workers, since when, as which attempt) or done; each worker's credit and failures. Time comes
+// from the injected `now`, so every rule (backups, deadlines) is testable tick by tick.
+//
+// Workers are named by the broker's handle for them (the ROUTER routing id today; a CURVE key
+// once workers authenticate). Every answer from a worker is first passed to Answer(), which
+// returns the credit the job took and fences answers for copies the book no longer holds.
+//
+// Where the coming work plugs in:
+// - Trust (per-worker credit caps, credit earned only by accepted work, hoarders losing their
+//   tiles): Credit() and Answer() are the only places credit moves, and the rules (deadline,
+//   backup threshold) are a struct a default can change.
+// - Many jobs sharing workers by priority: the pending queue and the tile states are one
+//   render's (`renderId`); PickTile() is the one place that chooses what a worker gets next.
+class TileBook {
+public:
+    using Now = std::function<net::Clock::time_point()>;
+
+    TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules, Now now);
+
+    // --- workers ---
+    // A worker that said hello. `name` ("w3") is what log lines call it.
+    void Join(const std::string& peer, const std::string& name);
+    // The worker is gone (dead, left, said hello again): its copies are void; a tile with no
+    // other copy in flight goes back to the front of the queue. Unknown peers are ignored.
+    void Leave(const std::string& peer);
+    // "Send me `count` more jobs". False (and ignored) when `count` is negative or above
+    // kMaxCreditRequest.
+    bool Credit(const std::string& peer, int count);
+
+    // --- answers ---
+    // Every result or failure from `peer` returns one credit (up to the most it was granted).
+    // True when the book still waits for this copy from this peer; false means fenced: a late
+    // or foreign answer, to be dropped.
+    bool Answer(const std::string& peer, const farm::TileKey& key);
+    // The copy's pixels went into the image: the tile is done, the other copy (if any) is
+    // cancelled. Only for a copy Answer() said the book holds.
+    void Accept(const std::string& peer, const farm::TileKey& key);
+    // The copy failed: counted against the tile and the worker. A worker with maxTileAttempts
+    // failures is blocked (no more tiles). Errors when the tile has failed maxTileAttempts
+    // times: the render cannot finish. Only for a copy Answer() said the book holds.
+    [[nodiscard]] Status Fail(const std::string& peer, const farm::TileKey& key,
+                              const std::string& message);
+
+    // --- time ---
+    // Gives up every copy out longer than the tile deadline (a failure of the tile and of its
+    // worker, whose copy is cancelled). Errors as Fail does.
+    [[nodiscard]] Status ExpireDeadlines();
+    // Deals pending tiles to workers with credit (most credit first; not back to the worker a
+    // tile just failed on while another can take it), then, when nothing is pending, backup
+    // copies of stragglers.
+    void Deal();
+
+    // What to send, in order; empties the list.
+    std::vector<Order> TakeOrders();
+
+    // --- state ---
+    bool Complete() const { return done_ == int(tiles_.size()); }
+    int tilesDone() const { return done_; }
+    int tileCount() const { return int(tiles_.size()); }
+    bool Knows(const std::string& peer) const { return workers_.count(peer) > 0; }
+    bool Blocked(const std::string& peer) const;
+    int InFlight(const std::string& peer) const;
+    int UsableWorkers() const;  // joined and not blocked
+    int ReadyWorkers() const;   // joined and granted credit at least once
+
+    struct Counters {
+        int tilesRequeued = 0;  // tiles given back to the queue after a death or failure
+        int tileFailures = 0;
+        int backupCopies = 0;  // speculative second copies dealt
+        int backupWins = 0;    // tiles whose backup copy finished first
+        int tilesTimedOut = 0;
+    };
+    const Counters& counters() const { return counters_; }
+
+private:
+    enum class Stage { kPending, kOut, kDone };
+    // One copy of a tile dealt to a worker.
+    struct Copy {
+        std::string peer;
+        int attempt = 0;
+        net::Clock::time_point dealt;
+        bool backup = false;  // the speculative second copy
+    };
+    struct Tile {
+        Stage stage = Stage::kPending;
+        int attempts = 0;  // copies dealt so far: the next copy's attempt number
+        int failures = 0;
+        std::vector<Copy> copies;  // in flight: one, or two while a backup runs
+        std::string lastFailedPeer;
+    };
+    struct WorkerBook {
+        std::string name;
+        int credits = 0;
+        int maxCredits = 0;  // the most this worker has been granted at once
+        int failures = 0;
+        bool blocked = false;
+        std::vector<int> inFlight;  // tile indices
+    };
+
+    Tile* Find(const farm::TileKey& key);
+    WorkerBook* Find(const std::string& peer);
+    const Copy* FindCopy(const Tile& tile, const std::string& peer, int attempt) const;
+    // The usable worker with the most credit, not in `skipped`.
+    std::string RichestWorker(const std::vector<std::string>& skipped) const;
+    // The pending tile `peer` should take next, or -1.
+    int PickTile(const std::string& peer) const;
+    void DealBackups(std::vector<std::string>& skipped);
+    // The lone copy out on another worker than `peer` for longest, if past `threshold`; -1.
+    int OldestStraggler(const std::string& peer, double threshold) const;
+    double BackupThresholdSeconds();
+    void DealCopy(int index, const std::string& peer, bool backup);
+    // Takes the copy off its worker's list and orders the cancel (the worker answers, which
+    // returns its credit through Answer).
+    void Cancel(int index, const Copy& copy, const std::string& why);
+    // The copy has already been taken off the tile and its worker.
+    Status RecordFailure(int index, const std::string& peer, const std::string& message);
+    void Requeue(int index);
+    std::string NameOf(const std::string& peer) const;
+
+    const uint64_t renderId_;
+    const TileBookRules rules_;
+    const Now now_;
+    std::vector<Tile> tiles_;
+    std::deque<int> pending_;
+    int done_ = 0;
+    std::map<std::string, WorkerBook> workers_;  // by peer
+    std::vector<Order> orders_;
+    Counters counters_;
+    std::vector<double> latencies_;  // deal-to-result seconds of accepted tiles
+    double medianLatency_ = 0;
+    size_t medianOf_ = 0;  // latencies_.size() when medianLatency_ was computed
+};
+
+}  // namespace rayfarm::coordinator

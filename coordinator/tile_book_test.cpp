@@ -1,0 +1,276 @@
+#include "coordinator/tile_book.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+namespace rayfarm::coordinator {
+
+// For gtest's messages; found by argument-dependent lookup, so beside Order's namespace.
+void PrintTo(const Order& order, std::ostream* out) {
+    *out << (order.kind == Order::Kind::kDeal ? "deal " : "cancel ") << order.peer << " "
+         << farm::Describe(order.key);
+}
+
+namespace {
+
+constexpr uint64_t kRender = 0xabc;
+
+// The book's clock, moved by hand: every rule that depends on time is tested tick by tick.
+class FakeClock {
+public:
+    net::Clock::time_point Now() const { return now_; }
+    void Advance(double seconds) {
+        now_ += std::chrono::duration_cast<net::Clock::duration>(
+            std::chrono::duration<double>(seconds));
+    }
+    TileBook::Now Function() {
+        return [this] { return now_; };
+    }
+
+private:
+    net::Clock::time_point now_ = net::Clock::time_point() + std::chrono::hours(1);
+};
+
+farm::TileKey Key(int tile, int attempt) { return farm::TileKey{kRender, tile, attempt}; }
+
+Order DealOf(const std::string& peer, int tile, int attempt) {
+    return Order{Order::Kind::kDeal, peer, Key(tile, attempt)};
+}
+Order CancelOf(const std::string& peer, int tile, int attempt) {
+    return Order{Order::Kind::kCancel, peer, Key(tile, attempt)};
+}
+
+class TileBookTest : public ::testing::Test {
+protected:
+    TileBook MakeBook(int tiles, TileBookRules rules = {}) {
+        return TileBook(kRender, tiles, rules, clock_.Function());
+    }
+    // Joins `peer` and grants it `credits`.
+    static void Join(TileBook& book, const std::string& peer, int credits) {
+        book.Join(peer, "name-of-" + peer);
+        ASSERT_TRUE(book.Credit(peer, credits));
+    }
+    // The worker answers with pixels that go into the image.
+    static void Finish(TileBook& book, const std::string& peer, const farm::TileKey& key) {
+        ASSERT_TRUE(book.Answer(peer, key));
+        book.Accept(peer, key);
+    }
+
+    FakeClock clock_;
+};
+
+TEST_F(TileBookTest, DealsToTheWorkerWithMostCreditUntilCreditRunsOut) {
+    TileBook book = MakeBook(4);
+    Join(book, "a", 2);
+    Join(book, "b", 1);
+    book.Deal();
+    // a (2 credits) first, then a tie at one credit each goes to the first by name.
+    EXPECT_EQ(book.TakeOrders(),
+              (std::vector<Order>{DealOf("a", 0, 1), DealOf("a", 1, 1), DealOf("b", 2, 1)}));
+    EXPECT_EQ(book.InFlight("a"), 2);
+    EXPECT_EQ(book.InFlight("b"), 1);
+    book.Deal();  // no credit left: nothing more
+    EXPECT_TRUE(book.TakeOrders().empty());
+    EXPECT_FALSE(book.Complete());
+}
+
+TEST_F(TileBookTest, AnAnswerReturnsCreditButNeverMoreThanGranted) {
+    TileBook book = MakeBook(3);
+    Join(book, "a", 1);
+    EXPECT_FALSE(book.Credit("a", -1));
+    EXPECT_FALSE(book.Credit("a", kMaxCreditRequest + 1));
+    EXPECT_FALSE(book.Credit("stranger", 1));
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 1)}));
+    Finish(book, "a", Key(0, 1));
+    EXPECT_EQ(book.tilesDone(), 1);
+    // A second answer (a duplicate) is fenced and returns no credit beyond the one granted.
+    EXPECT_FALSE(book.Answer("a", Key(0, 1)));
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 1, 1)}));
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty());
+}
+
+TEST_F(TileBookTest, ADeadWorkersTilesGoBackToTheFrontOfTheQueue) {
+    TileBook book = MakeBook(4);
+    Join(book, "a", 2);
+    book.Deal();
+    book.TakeOrders();  // a holds tiles 0 and 1
+    book.Leave("a");
+    EXPECT_EQ(book.counters().tilesRequeued, 2);
+    EXPECT_FALSE(book.Knows("a"));
+    Join(book, "b", 4);
+    book.Deal();
+    const std::vector<Order> orders = book.TakeOrders();
+    ASSERT_EQ(orders.size(), 4u);
+    // The requeued tiles come first, as second attempts.
+    EXPECT_EQ(orders[0].key.attempt, 2);
+    EXPECT_EQ(orders[1].key.attempt, 2);
+    EXPECT_EQ(orders[2], DealOf("b", 2, 1));
+    EXPECT_EQ(orders[3], DealOf("b", 3, 1));
+}
+
+TEST_F(TileBookTest, LateAndForeignAnswersAreFenced) {
+    TileBook book = MakeBook(2);
+    Join(book, "a", 1);
+    book.Deal();
+    book.TakeOrders();
+    book.Leave("a");     // declared dead while it rendered tile 0, attempt 1
+    Join(book, "a", 1);  // ...and back on a new connection under the same handle
+    Join(book, "b", 1);
+    book.Deal();
+    book.TakeOrders();
+    EXPECT_FALSE(book.Answer("a", Key(0, 1)));                         // the old attempt: fenced
+    EXPECT_FALSE(book.Answer("a", farm::TileKey{kRender + 1, 0, 2}));  // another render
+    EXPECT_FALSE(book.Answer("a", Key(7, 1)));                         // no such tile
+    EXPECT_FALSE(book.Answer("a", Key(-1, 1)));
+    EXPECT_FALSE(book.Answer("stranger", Key(0, 2)));
+    EXPECT_EQ(book.tilesDone(), 0);
+}
+
+TEST_F(TileBookTest, AStragglerGetsABackupCopyAndTheFirstResultWins) {
+    TileBookRules rules;
+    rules.speculateAfterSeconds = 2;
+    rules.speculateMedianMultiple = 3;
+    TileBook book = MakeBook(2, rules);
+    Join(book, "a", 1);
+    Join(book, "b", 1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 1), DealOf("b", 1, 1)}));
+    clock_.Advance(0.5);
+    Finish(book, "b", Key(1, 1));  // the median is now 0.5 s: the threshold stays the 2 s floor
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty()) << "tile 0 has been out only 0.5 s";
+    clock_.Advance(1.4);
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty()) << "1.9 s is still under the floor";
+    clock_.Advance(0.2);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 0, 2)}));
+    EXPECT_EQ(book.counters().backupCopies, 1);
+    Finish(book, "b", Key(0, 2));
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{CancelOf("a", 0, 1)}));
+    EXPECT_EQ(book.counters().backupWins, 1);
+    EXPECT_TRUE(book.Complete());
+    EXPECT_FALSE(book.Answer("a", Key(0, 1))) << "the loser's result is fenced";
+}
+
+TEST_F(TileBookTest, NoBackupWhenSpeculationIsOff) {
+    TileBookRules rules;
+    rules.speculate = false;
+    TileBook book = MakeBook(1, rules);
+    Join(book, "a", 1);
+    Join(book, "b", 1);
+    book.Deal();
+    book.TakeOrders();
+    clock_.Advance(1000);
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty());
+}
+
+TEST_F(TileBookTest, ACopyPastItsDeadlineIsCancelledAndDealtElsewhere) {
+    TileBookRules rules;
+    rules.tileTimeoutSeconds = 10;
+    rules.speculate = false;
+    TileBook book = MakeBook(1, rules);
+    Join(book, "a", 2);
+    Join(book, "b", 1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 1)}));
+    clock_.Advance(10);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_TRUE(book.TakeOrders().empty()) << "exactly at the deadline is not past it";
+    clock_.Advance(0.5);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{CancelOf("a", 0, 1)}));
+    EXPECT_EQ(book.counters().tilesTimedOut, 1);
+    EXPECT_EQ(book.counters().tileFailures, 1);
+    // a comes first among equals, but the tile just failed on a: b gets it.
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 0, 2)}));
+}
+
+TEST_F(TileBookTest, AWorkerThatKeepsFailingIsBlocked) {
+    TileBookRules rules;
+    rules.maxTileAttempts = 2;
+    TileBook book = MakeBook(4, rules);
+    Join(book, "a", 2);
+    Join(book, "b", 1);
+    book.Deal();
+    book.TakeOrders();  // a: tiles 0, 1; b: tile 2
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    ASSERT_TRUE(book.Fail("a", Key(0, 1), "boom").ok());
+    EXPECT_FALSE(book.Blocked("a"));
+    ASSERT_TRUE(book.Answer("a", Key(1, 1)));
+    ASSERT_TRUE(book.Fail("a", Key(1, 1), "boom").ok());
+    EXPECT_TRUE(book.Blocked("a"));
+    EXPECT_EQ(book.UsableWorkers(), 1);
+    ASSERT_TRUE(book.Credit("b", 3));
+    book.Deal();  // a has its two credits back, but gets nothing
+    EXPECT_EQ(book.TakeOrders(),
+              (std::vector<Order>{DealOf("b", 1, 2), DealOf("b", 0, 2), DealOf("b", 3, 1)}));
+}
+
+TEST_F(TileBookTest, ATileThatFailsTooOftenFailsTheRender) {
+    TileBookRules rules;
+    rules.maxTileAttempts = 2;
+    TileBook book = MakeBook(1, rules);
+    Join(book, "a", 1);
+    Join(book, "b", 1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 1)}));
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    ASSERT_TRUE(book.Fail("a", Key(0, 1), "first").ok());
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 0, 2)}));
+    ASSERT_TRUE(book.Answer("b", Key(0, 2)));
+    Status status = book.Fail("b", Key(0, 2), "second");
+    ASSERT_FALSE(status.ok());
+    EXPECT_NE(status.message().find("tile 0 failed 2 times"), std::string::npos)
+        << status.message();
+    EXPECT_NE(status.message().find("name-of-b: second"), std::string::npos) << status.message();
+}
+
+TEST_F(TileBookTest, AFailedTileGoesBackToItsWorkerWhenNoOtherIsLeft) {
+    TileBook book = MakeBook(1);
+    Join(book, "a", 1);
+    book.Deal();
+    book.TakeOrders();
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    ASSERT_TRUE(book.Fail("a", Key(0, 1), "flaky").ok());
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 2)}));
+}
+
+TEST_F(TileBookTest, WhileABackupRunsAFailedCopyIsNotRequeued) {
+    TileBookRules rules;
+    rules.speculateAfterSeconds = 1;
+    TileBook book = MakeBook(1, rules);
+    Join(book, "a", 1);
+    Join(book, "b", 1);
+    book.Deal();
+    book.TakeOrders();
+    clock_.Advance(1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 0, 2)}));
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    ASSERT_TRUE(book.Fail("a", Key(0, 1), "boom").ok());
+    EXPECT_EQ(book.counters().tilesRequeued, 0) << "the backup copy is the retry";
+    Finish(book, "b", Key(0, 2));
+    EXPECT_TRUE(book.Complete());
+}
+
+TEST_F(TileBookTest, ReadyWorkersCountsThoseGrantedCredit) {
+    TileBook book = MakeBook(1);
+    book.Join("a", "w1");
+    book.Join("b", "w2");
+    EXPECT_EQ(book.ReadyWorkers(), 0);
+    EXPECT_EQ(book.UsableWorkers(), 2);
+    ASSERT_TRUE(book.Credit("a", 2));
+    EXPECT_EQ(book.ReadyWorkers(), 1);
+}
+
+}  // namespace
+}  // namespace rayfarm::coordinator
