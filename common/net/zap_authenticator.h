@@ -1,0 +1,75 @@
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <zmq.hpp>
+
+#include "common/net/authorized_keys.h"
+#include "common/net/heartbeat.h"
+#include "common/util/status.h"
+
+namespace rayfarm::net {
+
+// The ZAP handler (ZeroMQ RFC 27) of one zmq context: libzmq asks it about every CURVE
+// handshake on a socket of that context, and it admits a client only when the client's
+// public key is in the allow-list directory (AuthorizedKeys, re-read for every handshake, so
+// removing a file revokes that key for its next connection). An admitted connection gets
+// the key's NAME as its ZAP User-Id, which libzmq attaches to every message from it
+// (AuthenticatedName): the coordinator knows a worker by its key, never by a name the worker
+// claims. Every refusal is logged with the peer's address and the start of its key.
+//
+// It runs on a thread of its own with its own REP socket, rather than polled by the broker
+// loop, because libzmq holds each handshake until the answer comes: on its own thread the
+// answer never waits for the broker's work (assembling tiles, writing files), the directory
+// listing never stalls the broker, and the broker loop stays as it is. The two share nothing
+// but two counters; the verdict travels to the broker through libzmq's message metadata.
+//
+// What it keeps is bounded: the allow-list (AuthorizedKeys::kMaxKeyFiles), no per-peer state,
+// and refusal log lines at most kRefusalLinesPerSecond (the rest are counted in one line).
+class ZapAuthenticator {
+public:
+    static constexpr int kRefusalLinesPerSecond = 20;
+
+    // Reads the allow-list and binds the context's ZAP endpoint before returning, so CURVE
+    // server sockets made afterwards are vetted from their first connection. Keep the
+    // authenticator alive for as long as those sockets: without a bound handler libzmq 4.3
+    // admits every CURVE client. Error when the directory cannot be listed or the context
+    // already has a ZAP handler.
+    static Expected<std::unique_ptr<ZapAuthenticator>> Start(zmq::context_t& context,
+                                                             const std::string& allowListDirectory);
+    // Stops the thread and unbinds the endpoint.
+    ~ZapAuthenticator();
+    ZapAuthenticator(const ZapAuthenticator&) = delete;
+    ZapAuthenticator& operator=(const ZapAuthenticator&) = delete;
+
+    uint64_t accepted() const { return accepted_.load(std::memory_order_relaxed); }
+    uint64_t refused() const { return refused_.load(std::memory_order_relaxed); }
+
+private:
+    ZapAuthenticator(zmq::context_t& context, AuthorizedKeys keys);
+    void Serve();
+    // The reply frames after the version and request id: status code, text and user id.
+    struct Verdict {
+        const char* code;
+        const char* text;
+        std::string userId;
+    };
+    Verdict Decide(const std::vector<zmq::message_t>& request);
+    void LogRefusal(const std::string& line);
+    void FlushSuppressedRefusals(Clock::time_point now);
+
+    AuthorizedKeys keys_;
+    zmq::socket_t handler_;       // REP on inproc://zeromq.zap.01, used by thread_ only
+    zmq::socket_t stopReceiver_;  // PAIR: one message means stop, used by thread_ only
+    zmq::socket_t stopSender_;    // PAIR, used by the destructor
+    std::atomic<uint64_t> accepted_{0}, refused_{0};
+    Clock::time_point refusalWindowStart_{};
+    int refusalLinesInWindow_ = 0;
+    uint64_t suppressedRefusals_ = 0;
+    std::thread thread_;
+};
+
+}  // namespace rayfarm::net
