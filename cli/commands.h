@@ -9,5 +9,6 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode);
 void RegisterCompareCommand(CLI::App& app, int& exitCode);
 void RegisterConvertCommand(CLI::App& app, int& exitCode);
 void RegisterTradeCommand(CLI::App& app, int& exitCode);
+void RegisterKeygenCommand(CLI::App& app, int& exitCode);
 
 }  // namespace rayfarm::cli

@@ -1,5 +1,5 @@
 // rayfarm: the user's front — render a scene (in this process or on a farm), compare images,
-// convert scenes.
+// convert scenes, make the farm's CURVE keys.
 #include <cstdio>
 #include <exception>
 
@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
     rayfarm::cli::RegisterCompareCommand(app, exitCode);
     rayfarm::cli::RegisterConvertCommand(app, exitCode);
     rayfarm::cli::RegisterTradeCommand(app, exitCode);
+    rayfarm::cli::RegisterKeygenCommand(app, exitCode);
     app.parse_complete_callback([&] { rayfarm::util::InitLogging(logLevel.c_str()); });
     try {
         app.parse(argc, argv);

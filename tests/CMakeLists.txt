@@ -18,8 +18,8 @@ if(stability_test_sources)
 endif()
 
 # The rayfarm command end to end (tests/cli/): flags, errors, outputs and exit codes.
-rayfarm_add_test(cli_test SOURCES cli/cli_test.cpp
-                 LIBS rayfarm::image rayfarm::render nlohmann_json::nlohmann_json
+rayfarm_add_test(cli_test SOURCES cli/cli_test.cpp cli/keygen_test.cpp
+                 LIBS rayfarm::image rayfarm::render nlohmann_json::nlohmann_json cppzmq
                  LABELS "cli")
 add_dependencies(cli_test rayfarm)
 
