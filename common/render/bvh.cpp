@@ -86,19 +86,8 @@ public:
         const uint32_t nodeIndex = uint32_t(nodes_.size());
         nodes_.emplace_back();
 
-        LaneBox box, centroidBox;
-        const __m128 half = _mm_set1_ps(0.5f);
-        for (uint32_t i = begin; i < end; ++i) {
-            const __m128 lower = LowerLanes(items_[i]);
-            const __m128 upper = UpperLanes(items_[i]);
-            box.Extend(lower, upper);
-            // Centroid(): 0.5 * (lower + upper), with the upper corner moved to lanes 0-2.
-            const __m128 centroid =
-                _mm_mul_ps(half, _mm_add_ps(lower, _mm_shuffle_ps(upper, upper, 0x39)));
-            centroidBox.Extend(centroid, _mm_shuffle_ps(centroid, centroid, 0x93));
-        }
-        const Bounds3 bounds = box.ToBounds();
-        const Bounds3 centroidBounds = centroidBox.ToBounds();
+        Bounds3 bounds, centroidBounds;
+        BoundsOf(begin, end, bounds, centroidBounds);
         nodes_[nodeIndex].lower = bounds.lower;
         nodes_[nodeIndex].upper = bounds.upper;
 
@@ -112,33 +101,8 @@ public:
             return MakeLeaf(nodeIndex, begin, count);
         }
 
-        uint32_t middle;
         int axis;
-        if (split.found) {
-            axis = split.axis;
-            const BinMapping mapping = split.mapping;
-            const int lastLeftBin = split.lastLeftBin;
-            BuildItem* first = items_.data() + begin;
-            BuildItem* last = items_.data() + end;
-            BuildItem* mid = std::partition(first, last, [&](const BuildItem& item) {
-                return mapping.Of(item.Centroid()[axis]) <= lastLeftBin;
-            });
-            middle = uint32_t(mid - items_.data());
-        } else {
-            // No useful SAH plane (all centroids equal, or too deep): halve by count, which
-            // bounds the depth of what follows by log2 of the count.
-            axis = centroidBounds.LongestAxis();
-            middle = begin + count / 2;
-            if (centroidBounds.upper[axis] > centroidBounds.lower[axis]) {
-                std::nth_element(items_.begin() + begin, items_.begin() + middle,
-                                 items_.begin() + end,
-                                 [axis](const BuildItem& a, const BuildItem& b) {
-                                     const float ca = a.Centroid()[axis];
-                                     const float cb = b.Centroid()[axis];
-                                     return ca < cb || (ca == cb && a.index < b.index);
-                                 });
-            }
-        }
+        const uint32_t middle = Partition(begin, end, split, centroidBounds, axis);
         RAYFARM_CHECK(middle > begin && middle < end);
 
         BuildNode(begin, middle, depth + 1);  // lands at nodeIndex + 1
@@ -163,6 +127,54 @@ private:
         return nodeIndex;
     }
 
+    // The box of items_[begin, end) and the box of their centroids.
+    void BoundsOf(uint32_t begin, uint32_t end, Bounds3& bounds, Bounds3& centroidBounds) const {
+        LaneBox box, centroidBox;
+        const __m128 half = _mm_set1_ps(0.5f);
+        for (uint32_t i = begin; i < end; ++i) {
+            const __m128 lower = LowerLanes(items_[i]);
+            const __m128 upper = UpperLanes(items_[i]);
+            box.Extend(lower, upper);
+            // Centroid(): 0.5 * (lower + upper), with the upper corner moved to lanes 0-2.
+            const __m128 centroid =
+                _mm_mul_ps(half, _mm_add_ps(lower, _mm_shuffle_ps(upper, upper, 0x39)));
+            centroidBox.Extend(centroid, _mm_shuffle_ps(centroid, centroid, 0x93));
+        }
+        bounds = box.ToBounds();
+        centroidBounds = centroidBox.ToBounds();
+    }
+
+    // Reorders items_[begin, end) into the two children's and returns where the second
+    // starts; `axis` is the one split along.
+    uint32_t Partition(uint32_t begin, uint32_t end, const Split& split,
+                       const Bounds3& centroidBounds, int& axis) {
+        if (split.found) {
+            axis = split.axis;
+            const BinMapping mapping = split.mapping;
+            const int lastLeftBin = split.lastLeftBin;
+            BuildItem* first = items_.data() + begin;
+            BuildItem* last = items_.data() + end;
+            BuildItem* mid = std::partition(first, last, [&](const BuildItem& item) {
+                return mapping.Of(item.Centroid()[axis]) <= lastLeftBin;
+            });
+            return uint32_t(mid - items_.data());
+        }
+        // No useful SAH plane (all centroids equal, or too deep): halve by count, which
+        // bounds the depth of what follows by log2 of the count.
+        axis = centroidBounds.LongestAxis();
+        const uint32_t middle = begin + (end - begin) / 2;
+        if (centroidBounds.upper[axis] > centroidBounds.lower[axis]) {
+            const int along = axis;
+            std::nth_element(items_.begin() + begin, items_.begin() + middle, items_.begin() + end,
+                             [along](const BuildItem& a, const BuildItem& b) {
+                                 const float ca = a.Centroid()[along];
+                                 const float cb = b.Centroid()[along];
+                                 return ca < cb || (ca == cb && a.index < b.index);
+                             });
+        }
+        return middle;
+    }
+
     // Bins the centroids along all three axes in one pass and sweeps each axis for the plane
     // of least cost traversal + (A_left N_left + A_right N_right) / A (MacDonald and Booth's
     // surface area heuristic; binning after Wald, "On fast Construction of SAH-based Bounding
@@ -170,8 +182,22 @@ private:
     // planes first, so the result depends on nothing but the input.
     Split FindSahSplit(uint32_t begin, uint32_t end, const Bounds3& bounds,
                        const Bounds3& centroidBounds) {
-        const int binCount = options_.bins;
         std::array<BinMapping, 3> mappings;
+        Split best;
+        if (!MapCentroids(centroidBounds, mappings)) return best;
+        uint64_t usedBins[3] = {0, 0, 0};
+        BinItems(begin, end, mappings, usedBins);
+        const float area = bounds.SurfaceArea();
+        for (int axis = 0; axis < 3; ++axis) {
+            if (mappings[axis].scale == 0.0f) continue;
+            SweepAxis(axis, mappings[axis], usedBins[axis], area, best);
+        }
+        return best;
+    }
+
+    // The bins of each axis over the centroids' extent; false if no axis can be split.
+    bool MapCentroids(const Bounds3& centroidBounds, std::array<BinMapping, 3>& mappings) const {
+        const int binCount = options_.bins;
         bool anyAxis = false;
         for (int axis = 0; axis < 3; ++axis) {
             const float extent = centroidBounds.upper[axis] - centroidBounds.lower[axis];
@@ -183,15 +209,16 @@ private:
                 anyAxis = true;
             }
         }
-        Split best;
-        if (!anyAxis) return best;
+        return anyAxis;
+    }
 
-        // Scratch bins of the builder, each reset when the node first puts an item in it
-        // (bit b of usedBins[axis]), so that a node of a few items neither clears nor scans
-        // all 3 x binCount bins.
+    // Puts items_[begin, end) into the scratch bins of every axis that can be split. Each bin
+    // is reset when the node first puts an item in it (bit b of usedBins[axis]), so that a
+    // node of a few items neither clears nor scans all 3 x binCount bins.
+    void BinItems(uint32_t begin, uint32_t end, const std::array<BinMapping, 3>& mappings,
+                  uint64_t (&usedBins)[3]) {
         static_assert(kMaxBins <= 64);
         auto& bins = bins_;
-        uint64_t usedBins[3] = {0, 0, 0};
         for (uint32_t i = begin; i < end; ++i) {
             const BuildItem& item = items_[i];
             const Vec3 c = item.Centroid();
@@ -207,48 +234,47 @@ private:
                 ++bin.count;
             }
         }
+    }
 
-        // The sweep visits only non-empty bins. Every plane between two consecutive non-empty
-        // bins makes the same partition with the same cost, and ties keep the lowest plane,
-        // the one just above the lower bin: so this picks exactly the plane a sweep over all
-        // bins would (extending by an empty box changes no bit), in far fewer steps for the
-        // many small nodes near the leaves.
-        const float area = bounds.SurfaceArea();
-        for (int axis = 0; axis < 3; ++axis) {
-            if (mappings[axis].scale == 0.0f) continue;
-            const auto& axisBins = bins[axis];
-            std::array<int, kMaxBins> used;  // the non-empty bins, in increasing order
-            int usedCount = 0;
-            for (uint64_t mask = usedBins[axis]; mask != 0; mask &= mask - 1) {
-                used[usedCount++] = __builtin_ctzll(mask);
-            }
-            // rightCost[k]: A * N of the used bins k .. usedCount-1.
-            std::array<float, kMaxBins> rightCost;
-            Bounds3 right;
-            uint32_t count = 0;
-            for (int k = usedCount - 1; k >= 1; --k) {
-                right.Extend(axisBins[used[k]].bounds.ToBounds());
-                count += axisBins[used[k]].count;
-                rightCost[k] = right.SurfaceArea() * float(count);
-            }
-            Bounds3 left;
-            count = 0;
-            for (int k = 1; k < usedCount; ++k) {
-                left.Extend(axisBins[used[k - 1]].bounds.ToBounds());
-                count += axisBins[used[k - 1]].count;
-                const float cost = options_.traversalCost +
-                                   (left.SurfaceArea() * float(count) + rightCost[k]) / area;
-                // A flat node (area 0) gives NaN costs; the first usable plane still splits.
-                if (!best.found || cost < best.cost) {
-                    best.found = true;
-                    best.axis = axis;
-                    best.lastLeftBin = used[k - 1];
-                    best.cost = cost;
-                    best.mapping = mappings[axis];
-                }
+    // Lowers `best` to the cheapest plane along `axis`, if cheaper. The sweep visits only
+    // non-empty bins (usedMask). Every plane between two consecutive non-empty bins makes the
+    // same partition with the same cost, and ties keep the lowest plane, the one just above
+    // the lower bin: so this picks exactly the plane a sweep over all bins would (extending by
+    // an empty box changes no bit), in far fewer steps for the many small nodes near the
+    // leaves.
+    void SweepAxis(int axis, const BinMapping& mapping, uint64_t usedMask, float area,
+                   Split& best) const {
+        const auto& axisBins = bins_[axis];
+        std::array<int, kMaxBins> used;  // the non-empty bins, in increasing order
+        int usedCount = 0;
+        for (uint64_t mask = usedMask; mask != 0; mask &= mask - 1) {
+            used[usedCount++] = __builtin_ctzll(mask);
+        }
+        // rightCost[k]: A * N of the used bins k .. usedCount-1.
+        std::array<float, kMaxBins> rightCost;
+        Bounds3 right;
+        uint32_t count = 0;
+        for (int k = usedCount - 1; k >= 1; --k) {
+            right.Extend(axisBins[used[k]].bounds.ToBounds());
+            count += axisBins[used[k]].count;
+            rightCost[k] = right.SurfaceArea() * float(count);
+        }
+        Bounds3 left;
+        count = 0;
+        for (int k = 1; k < usedCount; ++k) {
+            left.Extend(axisBins[used[k - 1]].bounds.ToBounds());
+            count += axisBins[used[k - 1]].count;
+            const float cost = options_.traversalCost +
+                               (left.SurfaceArea() * float(count) + rightCost[k]) / area;
+            // A flat node (area 0) gives NaN costs; the first usable plane still splits.
+            if (!best.found || cost < best.cost) {
+                best.found = true;
+                best.axis = axis;
+                best.lastLeftBin = used[k - 1];
+                best.cost = cost;
+                best.mapping = mapping;
             }
         }
-        return best;
     }
 
     std::array<std::array<Bin, kMaxBins>, 3> bins_;  // FindSahSplit's scratch

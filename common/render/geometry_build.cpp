@@ -61,29 +61,23 @@ void Geometry::Impl::FillOpaqueMasks() {
     for (const PrimitiveRecord& r : records) recordOpaque.push_back(opaque(r.GetKind(), r.Index()));
 }
 
-void Geometry::Build() {
-    Impl& g = *impl_;
-    RAYFARM_CHECK(!g.built);
-    RAYFARM_CHECK(g.TotalBounded() <= kIndexMask);
-    util::Stopwatch stopwatch;
-
-    // Primitives that can never be hit (no area, non-finite) stay out of the tree, so that
-    // every box is finite; their ids stay reserved.
-    util::LargeVector<Bounds3> bounds;
-    util::LargeVector<uint32_t> tags;
-    bounds.reserve(g.TotalBounded());
-    tags.reserve(g.TotalBounded());
+// Primitives that can never be hit (no area, non-finite) stay out of the tree, so that every
+// box is finite; their ids stay reserved.
+void Geometry::Impl::CollectHittable(util::LargeVector<Bounds3>& bounds,
+                                     util::LargeVector<uint32_t>& tags) {
+    bounds.reserve(TotalBounded());
+    tags.reserve(TotalBounded());
     const auto add = [&](const Bounds3& b, Kind kind, uint32_t index) {
         if (!IsFinite(b) || b.Empty()) return;
-        g.hasTriangles = g.hasTriangles || kind == Kind::kTriangle;
-        g.hasSpheres = g.hasSpheres || kind == Kind::kSphere;
+        hasTriangles = hasTriangles || kind == Kind::kTriangle;
+        hasSpheres = hasSpheres || kind == Kind::kSphere;
         bounds.push_back(b);
         tags.push_back(Tag(kind, index));
     };
-    for (uint32_t i = 0; i < g.spheres.size(); ++i) {
-        if (g.spheres[i].radius > 0.0f) add(Widen(SphereBounds(g.spheres[i])), Kind::kSphere, i);
+    for (uint32_t i = 0; i < spheres.size(); ++i) {
+        if (spheres[i].radius > 0.0f) add(Widen(SphereBounds(spheres[i])), Kind::kSphere, i);
     }
-    for (const Impl::Mesh& mesh : g.meshes) {
+    for (const Mesh& mesh : meshes) {
         const uint32_t count = uint32_t(mesh.indices.size() / 3);
         for (uint32_t i = 0; i < count; ++i) {
             const uint32_t* v = &mesh.indices[3 * size_t(i)];
@@ -94,101 +88,143 @@ void Geometry::Build() {
             add(TriangleBounds(p0, p1, p2), Kind::kTriangle, mesh.firstTriangle + i);
         }
     }
-    for (uint32_t i = 0; i < g.cones.size(); ++i) {
-        if (g.cones[i].length > 0.0f) add(Widen(ConeBounds(g.cones[i])), Kind::kCone, i);
+    for (uint32_t i = 0; i < cones.size(); ++i) {
+        if (cones[i].length > 0.0f) add(Widen(ConeBounds(cones[i])), Kind::kCone, i);
     }
+}
 
+// The tree's primitives in leaf order: leaf position i holds the primitive tags[order[i]].
+struct LeafOrder {
+    const util::LargeVector<uint32_t>& tags;
+    const std::vector<uint32_t>& order;
+
+    uint32_t TaggedAt(uint32_t i) const { return tags[order[i]]; }
+    Kind KindAt(uint32_t i) const { return Kind(TaggedAt(i) >> kKindShift); }
+    uint32_t IndexAt(uint32_t i) const { return TaggedAt(i) & kIndexMask; }
+
+    // Blocks for a leaf of one kind that has them, records for any other.
+    LeafLayout LayoutOf(uint32_t first, uint32_t count) const {
+        const Kind kind = KindAt(first);
+        for (uint32_t i = first + 1; i < first + count; ++i) {
+            if (KindAt(i) != kind) return LeafLayout::kRecords;
+        }
+        return kind == Kind::kTriangle ? LeafLayout::kTriangleBlocks
+               : kind == Kind::kSphere ? LeafLayout::kSphereBlocks
+                                       : LeafLayout::kRecords;
+    }
+};
+
+namespace {
+
+// Appends a leaf's primitives to `blocks`, four to a block, and returns the leaf's reference.
+// fillLane puts one primitive (its index among its kind) into a lane.
+template <typename Block, typename FillLane>
+uint32_t AppendBlocks(util::LargeVector<Block>& blocks, uint32_t flag, const LeafOrder& leaves,
+                      uint32_t first, uint32_t count, const FillLane& fillLane) {
+    const uint32_t reference = uint32_t(blocks.size()) | flag;
+    for (uint32_t j = 0; j < count; j += 4) {
+        Block& block = blocks.emplace_back();  // value-initialised: empty lanes are zero
+        for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
+            fillLane(block, lane, leaves.IndexAt(first + j + lane));
+        }
+    }
+    return reference;
+}
+
+}  // namespace
+
+uint32_t Geometry::Impl::AppendTriangleBlocks(const LeafOrder& leaves, uint32_t first,
+                                              uint32_t count) {
+    return AppendBlocks(blocks, kTriangleBlockFlag, leaves, first, count,
+                        [&](TriangleBlock& block, uint32_t lane, uint32_t triangle) {
+                            const std::array<Vec3, 3> p = TriangleVertices(triangle);
+                            for (int vertex = 0; vertex < 3; ++vertex) {
+                                for (int axis = 0; axis < 3; ++axis) {
+                                    block.p[vertex][axis][lane] = p[vertex][axis];
+                                }
+                            }
+                            block.triangle[lane] = triangle;
+                        });
+}
+
+uint32_t Geometry::Impl::AppendSphereBlocks(const LeafOrder& leaves, uint32_t first,
+                                            uint32_t count) {
+    return AppendBlocks(sphereBlocks, kSphereBlockFlag, leaves, first, count,
+                        [&](SphereBlock& block, uint32_t lane, uint32_t sphere) {
+                            const SphereShape& shape = spheres[sphere];
+                            for (int axis = 0; axis < 3; ++axis) {
+                                block.center[axis][lane] = shape.center[axis];
+                            }
+                            block.radius[lane] = shape.radius;
+                            block.sphere[lane] = sphere;
+                        });
+}
+
+uint32_t Geometry::Impl::AppendRecords(const LeafOrder& leaves, uint32_t first, uint32_t count) {
+    const uint32_t reference = uint32_t(records.size());
+    for (uint32_t i = first; i < first + count; ++i) records.push_back(RecordOf(leaves.TaggedAt(i)));
+    return reference;
+}
+
+// Each leaf becomes triangle blocks, sphere blocks or records, read straight from the shapes'
+// arrays, and the tree points at them. The arrays are counted first and allocated once at
+// their size. Before, every primitive was first copied in leaf order, and the blocks were
+// grown by doubling, then shrunk: copied about twice, their fresh pages faulted in each time.
+// That made the layout cost three quarters as much as building the tree (1.3M triangles;
+// bench/NOTES.md, change 30).
+void Geometry::Impl::LayOutLeaves(const LeafOrder& leaves) {
+    size_t triangleBlockCount = 0, sphereBlockCount = 0, recordCount = 0;
+    bvh.ForEachLeaf([&](uint32_t first, uint32_t count) {
+        const size_t blocksOfFour = (count + 3) / 4;
+        switch (leaves.LayoutOf(first, count)) {
+            case LeafLayout::kTriangleBlocks:
+                triangleBlockCount += blocksOfFour;
+                break;
+            case LeafLayout::kSphereBlocks:
+                sphereBlockCount += blocksOfFour;
+                break;
+            case LeafLayout::kRecords:
+                recordCount += count;
+                break;
+        }
+    });
+    blocks.reserve(triangleBlockCount);
+    sphereBlocks.reserve(sphereBlockCount);
+    records.reserve(recordCount);
+
+    bvh.RemapLeaves([&](uint32_t first, uint32_t count) -> uint32_t {
+        switch (leaves.LayoutOf(first, count)) {
+            case LeafLayout::kTriangleBlocks:
+                return AppendTriangleBlocks(leaves, first, count);
+            case LeafLayout::kSphereBlocks:
+                return AppendSphereBlocks(leaves, first, count);
+            case LeafLayout::kRecords:
+                break;
+        }
+        return AppendRecords(leaves, first, count);
+    });
+    RAYFARM_CHECK(blocks.size() == triangleBlockCount && sphereBlocks.size() == sphereBlockCount &&
+                  records.size() == recordCount);
+    RAYFARM_CHECK(blocks.size() <= kReferenceMask && sphereBlocks.size() <= kReferenceMask &&
+                  records.size() <= kReferenceMask);
+}
+
+void Geometry::Build() {
+    Impl& g = *impl_;
+    RAYFARM_CHECK(!g.built);
+    RAYFARM_CHECK(g.TotalBounded() <= kIndexMask);
+    util::Stopwatch stopwatch;
+
+    util::LargeVector<Bounds3> bounds;
+    util::LargeVector<uint32_t> tags;
+    g.CollectHittable(bounds, tags);
     BvhBuildOptions bvhOptions;
     bvhOptions.traversalCost = 3.0f;
     bvhOptions.maxLeafPrimitives = 8;
     const std::vector<uint32_t> order = g.bvh.Build(bounds, bvhOptions);
     g.bvh.ReleaseBinaryNodes();  // the traversal reads only the wide tree
     bounds = {};
-
-    // Each leaf becomes triangle blocks, sphere blocks or records, read straight from the
-    // shapes' arrays. The arrays are counted first and allocated once at their size. Before,
-    // every primitive was first copied in leaf order, and the blocks were grown by doubling,
-    // then shrunk: copied about twice, their fresh pages faulted in each time. That made the
-    // layout cost three quarters as much as building the tree (1.3M triangles; bench/NOTES.md,
-    // change 30).
-    const auto kindAt = [&](uint32_t i) { return Kind(tags[order[i]] >> kKindShift); };
-    const auto layoutOf = [&](uint32_t first, uint32_t count) {
-        const Kind kind = kindAt(first);
-        for (uint32_t i = first + 1; i < first + count; ++i) {
-            if (kindAt(i) != kind) return LeafLayout::kRecords;
-        }
-        return kind == Kind::kTriangle ? LeafLayout::kTriangleBlocks
-               : kind == Kind::kSphere ? LeafLayout::kSphereBlocks
-                                       : LeafLayout::kRecords;
-    };
-    size_t triangleBlocks = 0, sphereBlocks = 0, records = 0;
-    g.bvh.ForEachLeaf([&](uint32_t first, uint32_t count) {
-        const size_t blocksOfFour = (count + 3) / 4;
-        switch (layoutOf(first, count)) {
-            case LeafLayout::kTriangleBlocks:
-                triangleBlocks += blocksOfFour;
-                break;
-            case LeafLayout::kSphereBlocks:
-                sphereBlocks += blocksOfFour;
-                break;
-            case LeafLayout::kRecords:
-                records += count;
-                break;
-        }
-    });
-    g.blocks.reserve(triangleBlocks);
-    g.sphereBlocks.reserve(sphereBlocks);
-    g.records.reserve(records);
-
-    // Lay each leaf out for its intersector and point the tree at it. A block holds four
-    // primitives; fillLane puts one (its index among its kind) into a lane.
-    const auto fillBlocks = [&](auto& blocks, uint32_t flag, uint32_t first, uint32_t count,
-                                const auto& fillLane) {
-        const uint32_t reference = uint32_t(blocks.size()) | flag;
-        for (uint32_t j = 0; j < count; j += 4) {
-            auto& block = blocks.emplace_back();  // value-initialised: empty lanes are zero
-            for (uint32_t lane = 0; lane < 4 && j + lane < count; ++lane) {
-                fillLane(block, lane, tags[order[first + j + lane]] & kIndexMask);
-            }
-        }
-        return reference;
-    };
-    g.bvh.RemapLeaves([&](uint32_t first, uint32_t count) -> uint32_t {
-        switch (layoutOf(first, count)) {
-            case LeafLayout::kTriangleBlocks:
-                return fillBlocks(g.blocks, kTriangleBlockFlag, first, count,
-                                  [&](TriangleBlock& block, uint32_t lane, uint32_t triangle) {
-                                      const std::array<Vec3, 3> p = g.TriangleVertices(triangle);
-                                      for (int vertex = 0; vertex < 3; ++vertex) {
-                                          for (int axis = 0; axis < 3; ++axis) {
-                                              block.p[vertex][axis][lane] = p[vertex][axis];
-                                          }
-                                      }
-                                      block.triangle[lane] = triangle;
-                                  });
-            case LeafLayout::kSphereBlocks:
-                return fillBlocks(g.sphereBlocks, kSphereBlockFlag, first, count,
-                                  [&](SphereBlock& block, uint32_t lane, uint32_t sphere) {
-                                      const SphereShape& shape = g.spheres[sphere];
-                                      for (int axis = 0; axis < 3; ++axis) {
-                                          block.center[axis][lane] = shape.center[axis];
-                                      }
-                                      block.radius[lane] = shape.radius;
-                                      block.sphere[lane] = sphere;
-                                  });
-            case LeafLayout::kRecords:
-                break;
-        }
-        const uint32_t reference = uint32_t(g.records.size());
-        for (uint32_t i = first; i < first + count; ++i) {
-            g.records.push_back(g.RecordOf(tags[order[i]]));
-        }
-        return reference;
-    });
-    RAYFARM_CHECK(g.blocks.size() == triangleBlocks && g.sphereBlocks.size() == sphereBlocks &&
-                  g.records.size() == records);
-    RAYFARM_CHECK(g.blocks.size() <= kReferenceMask && g.sphereBlocks.size() <= kReferenceMask &&
-                  g.records.size() <= kReferenceMask);
+    g.LayOutLeaves(LeafOrder{tags, order});
     g.FillOpaqueMasks();
     g.boundedInBvh = order.size();
     g.built = true;

@@ -80,6 +80,8 @@ inline Bounds3 Widen(Bounds3 b) {
     return b;
 }
 
+struct LeafOrder;  // the builder's view of the tree's primitives (geometry_build.cpp)
+
 struct Geometry::Impl {
     struct Mesh {
         std::vector<Vec3> positions;
@@ -156,7 +158,12 @@ struct Geometry::Impl {
         return coneMaterials[index];
     }
 
-    // The builder (geometry_build.cpp).
+    // The builder (geometry_build.cpp), in the order Build calls it.
+    void CollectHittable(util::LargeVector<Bounds3>& bounds, util::LargeVector<uint32_t>& tags);
+    void LayOutLeaves(const LeafOrder& leaves);
+    uint32_t AppendTriangleBlocks(const LeafOrder& leaves, uint32_t first, uint32_t count);
+    uint32_t AppendSphereBlocks(const LeafOrder& leaves, uint32_t first, uint32_t count);
+    uint32_t AppendRecords(const LeafOrder& leaves, uint32_t first, uint32_t count);
     PrimitiveRecord RecordOf(uint32_t tagged) const;
     void FillOpaqueMasks();
 
@@ -170,7 +177,9 @@ struct Geometry::Impl {
     void FillTriangleHit(uint32_t triangle, const TriangleHit& th, const Ray& ray,
                          SurfaceHit& hit) const;
 
-    // The shadow (any-hit) traverser (geometry_shadow.cpp).
+    // The shadow (any-hit) traverser and its leaf intersector (geometry_shadow.cpp).
+    template <bool kOpaqueOnly>
+    class ShadowLeaf;
     template <bool kOpaqueOnly>
     Shadow ShadowOf(const Ray& ray, uint32_t& occluder) const;
     static bool EntersOwnBox(const Ray& ray, const Bounds3& box);

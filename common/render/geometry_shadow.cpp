@@ -66,103 +66,127 @@ Geometry::Shadow Geometry::ShadowOf(const Ray& ray, uint32_t& occluder) const {
     return g.anySeeThrough ? g.ShadowOf<true>(ray, occluder) : g.ShadowOf<false>(ray, occluder);
 }
 
-// An any-hit query over the opaque primitives. With kOpaqueOnly it also tests the see-through
-// ones it meets, only to note that the ray may cross one: the traversal does not stop for
-// them and keeps tMax, so it reaches every leaf the ray enters and misses none of them.
+// One shadow ray's any-hit query over the tree's leaves: Bvh::Traverse's leaf function, with
+// the intersectors' per-ray values. It stops at an opaque hit and names it in `occluder`.
+// With kOpaqueOnly it also tests the see-through primitives it meets, only to note that the
+// ray may cross one.
+template <bool kOpaqueOnly>
+class Geometry::Impl::ShadowLeaf {
+public:
+    ShadowLeaf(const Impl& g, const Ray& ray, uint32_t& occluder)
+        : g_(g), ray_(ray), occluder_(occluder) {
+        if (g.hasSpheres) sphereRay_ = SphereRay4(ray);
+    }
+
+    bool operator()(uint32_t first, uint32_t count, float& t) {
+        if (first & kTriangleBlockFlag) return TriangleBlocks(first & kReferenceMask, count, t);
+        if (first & kSphereBlockFlag) return SphereBlocks(first & kReferenceMask, count, t);
+        return Records(first, count, t);
+    }
+
+    bool SeeThroughMet() const { return seeThroughMet_; }
+
+private:
+    bool TriangleBlocks(uint32_t reference, uint32_t count, float t) {
+        MakeTriangleRay();
+        const TriangleBlock* block = g_.blocks.data() + reference;
+        for (uint32_t j = 0; j < count; j += 4, ++block) {
+            const int lanes = int(std::min(count - j, 4u));
+            const uint32_t candidates = kOpaqueOnly ? g_.blockOpaque[reference + j / 4] : 0xfu;
+            uint32_t others;
+            const int lane =
+                OccludingTriangleLane(triangleRay_, *block, lanes, t, candidates, others);
+            seeThroughMet_ = seeThroughMet_ || others != 0;
+            if (lane >= 0) {
+                occluder_ = Tag(Kind::kTriangle, block->triangle[lane]);
+                return true;
+            }
+        }
+        return false;
+    }
+
+    bool SphereBlocks(uint32_t reference, uint32_t count, float t) {
+        const SphereBlock* block = g_.sphereBlocks.data() + reference;
+        for (uint32_t j = 0; j < count; j += 4, ++block) {
+            const int lanes = int(std::min(count - j, 4u));
+            const uint32_t candidates =
+                kOpaqueOnly ? g_.sphereBlockOpaque[reference + j / 4] : 0xfu;
+            uint32_t others;
+            const int lane = OccludingSphereLane(sphereRay_, *block, lanes, t, candidates, others);
+            seeThroughMet_ = seeThroughMet_ || others != 0;
+            if (lane >= 0) {
+                occluder_ = Tag(Kind::kSphere, block->sphere[lane]);
+                return true;
+            }
+        }
+        return false;
+    }
+
+    bool Records(uint32_t first, uint32_t count, float t) {
+        for (uint32_t i = first; i < first + count; ++i) {
+            const PrimitiveRecord& r = g_.records[i];
+            float tHit;
+            TriangleHit th;
+            bool hit = false;
+            switch (r.GetKind()) {
+                case Kind::kSphere:
+                    hit = IntersectSphere(r.Sphere(), ray_.origin, ray_.direction, t, tHit);
+                    break;
+                case Kind::kTriangle:
+                    MakeTriangleRay();
+                    hit = IntersectTriangle(triangleRay_.ray, r.At(0), r.At(3), r.At(6), t, th);
+                    break;
+                case Kind::kCone:
+                    hit = IntersectCone(r.Cone(), ray_.origin, ray_.direction, t, tHit);
+                    break;
+            }
+            if (hit && kOpaqueOnly && !g_.recordOpaque[i]) {
+                seeThroughMet_ = true;
+            } else if (hit) {
+                occluder_ = r.tagged;
+                return true;
+            }
+        }
+        return false;
+    }
+
+    // The triangle test's shear is made at the first leaf with triangles: many rays
+    // (towards the sky, through a fractal's holes) meet none.
+    void MakeTriangleRay() {
+        if (!triangleRayMade_) triangleRay_ = TriangleRay4(ray_);
+        triangleRayMade_ = true;
+    }
+
+    const Impl& g_;
+    const Ray& ray_;
+    uint32_t& occluder_;
+    bool seeThroughMet_ = false;
+    TriangleRay4 triangleRay_;
+    bool triangleRayMade_ = false;
+    SphereRay4 sphereRay_;
+};
+
+// An any-hit query over the opaque primitives. With kOpaqueOnly, the see-through ones it meets
+// do not stop the traversal and keep tMax, so it reaches every leaf the ray enters and misses
+// none of them.
 template <bool kOpaqueOnly>
 Geometry::Shadow Geometry::Impl::ShadowOf(const Ray& ray, uint32_t& occluder) const {
-    bool seeThroughMet = false;
+    bool seeThroughPlane = false;
     for (uint32_t i = 0; i < planes.size(); ++i) {
         float tHit;
         if (IntersectPlane(planes[i], ray.origin, ray.direction, ray.tMax, tHit)) {
             if (!kOpaqueOnly || !SeeThrough(planeMaterials[i])) return Shadow::kBlocked;
-            seeThroughMet = true;
+            seeThroughPlane = true;
         }
     }
     // The hint's test is exactly the one its leaf would get, and entering its own box means
     // the traversal reaches that leaf, so a hit here is one the traversal would find too.
     // Only opaque primitives are ever stored as hints.
     if (occluder != kNoOccluder && HintOccludes(ray, occluder)) return Shadow::kBlocked;
-    // The triangle test's shear is made at the first leaf with triangles: many rays
-    // (towards the sky, through a fractal's holes) meet none.
-    TriangleRay4 triangleRay;
-    bool triangleRayMade = false;
-    const auto makeTriangleRay = [&] {
-        if (!triangleRayMade) triangleRay = TriangleRay4(ray);
-        triangleRayMade = true;
-    };
-    SphereRay4 sphereRay;
-    if (hasSpheres) sphereRay = SphereRay4(ray);
-    const PrimitiveRecord* recordData = records.data();
-    const TriangleBlock* blockData = blocks.data();
-    const SphereBlock* sphereData = sphereBlocks.data();
+    ShadowLeaf<kOpaqueOnly> leaf(*this, ray, occluder);
     float tMax = ray.tMax;
-    const bool blocked =
-        bvh.Traverse<true>(ray, tMax, [&](uint32_t first, uint32_t count, float& t) {
-            if (first & kTriangleBlockFlag) {
-                makeTriangleRay();
-                const uint32_t reference = first & kReferenceMask;
-                const TriangleBlock* block = blockData + reference;
-                for (uint32_t j = 0; j < count; j += 4, ++block) {
-                    const int lanes = int(std::min(count - j, 4u));
-                    const uint32_t candidates = kOpaqueOnly ? blockOpaque[reference + j / 4] : 0xfu;
-                    uint32_t others;
-                    const int lane =
-                        OccludingTriangleLane(triangleRay, *block, lanes, t, candidates, others);
-                    seeThroughMet = seeThroughMet || others != 0;
-                    if (lane >= 0) {
-                        occluder = Tag(Kind::kTriangle, block->triangle[lane]);
-                        return true;
-                    }
-                }
-                return false;
-            }
-            if (first & kSphereBlockFlag) {
-                const uint32_t reference = first & kReferenceMask;
-                const SphereBlock* block = sphereData + reference;
-                for (uint32_t j = 0; j < count; j += 4, ++block) {
-                    const int lanes = int(std::min(count - j, 4u));
-                    const uint32_t candidates =
-                        kOpaqueOnly ? sphereBlockOpaque[reference + j / 4] : 0xfu;
-                    uint32_t others;
-                    const int lane =
-                        OccludingSphereLane(sphereRay, *block, lanes, t, candidates, others);
-                    seeThroughMet = seeThroughMet || others != 0;
-                    if (lane >= 0) {
-                        occluder = Tag(Kind::kSphere, block->sphere[lane]);
-                        return true;
-                    }
-                }
-                return false;
-            }
-            for (uint32_t i = first; i < first + count; ++i) {
-                const PrimitiveRecord& r = recordData[i];
-                float tHit;
-                TriangleHit th;
-                bool hit = false;
-                switch (r.GetKind()) {
-                    case Kind::kSphere:
-                        hit = IntersectSphere(r.Sphere(), ray.origin, ray.direction, t, tHit);
-                        break;
-                    case Kind::kTriangle:
-                        makeTriangleRay();
-                        hit = IntersectTriangle(triangleRay.ray, r.At(0), r.At(3), r.At(6), t, th);
-                        break;
-                    case Kind::kCone:
-                        hit = IntersectCone(r.Cone(), ray.origin, ray.direction, t, tHit);
-                        break;
-                }
-                if (hit && kOpaqueOnly && !recordOpaque[i]) {
-                    seeThroughMet = true;
-                } else if (hit) {
-                    occluder = r.tagged;
-                    return true;
-                }
-            }
-            return false;
-        });
-    if (blocked) return Shadow::kBlocked;
-    return seeThroughMet ? Shadow::kSeeThrough : Shadow::kOpen;
+    if (bvh.Traverse<true>(ray, tMax, leaf)) return Shadow::kBlocked;
+    return seeThroughPlane || leaf.SeeThroughMet() ? Shadow::kSeeThrough : Shadow::kOpen;
 }
 
 }  // namespace rayfarm::render

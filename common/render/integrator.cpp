@@ -147,86 +147,111 @@ Color Integrator::Transmittance(const Vec3& origin, const Vec3& direction, float
     return transmittance;
 }
 
-Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color weight,
-                        uint64_t path, const StratifiedSampler& sampler, RayCounts& rays) const {
-    const MaterialData& m = world_.materials[hit.material];
-    const Vec3 toViewer = -ray.direction;
-    const bool frontFace = glm::dot(toViewer, hit.geometricNormal) >= 0.0f;
-    // Normals facing the viewer, for mirror and refraction geometry.
-    const Vec3 ngFacing = frontFace ? hit.geometricNormal : -hit.geometricNormal;
-    Vec3 nsFacing = frontFace ? hit.shadingNormal : -hit.shadingNormal;
-    if (glm::dot(nsFacing, toViewer) <= 0.0f) nsFacing = ngFacing;  // interpolation overshot
-    // A one-sided material is lit on its front side only.
-    const Vec3 nLight = (frontFace || m.twoSided) ? nsFacing : -nsFacing;
+namespace {
 
-    const Vec3 p = hit.position;
-    Color diffuse(0.0f), specular(0.0f);
+// A surface's normals turned towards the viewer (for mirror and refraction geometry), and the
+// one its light falls on.
+struct FacingNormals {
+    bool frontFace;  // the viewer is on the side the geometric normal points to
+    Vec3 geometric;
+    Vec3 shading;
+    Vec3 lit;  // a one-sided material is lit on its front side only
+};
+
+FacingNormals FaceViewer(const SurfaceHit& hit, const Vec3& toViewer, bool twoSided) {
+    FacingNormals n;
+    n.frontFace = glm::dot(toViewer, hit.geometricNormal) >= 0.0f;
+    n.geometric = n.frontFace ? hit.geometricNormal : -hit.geometricNormal;
+    n.shading = n.frontFace ? hit.shadingNormal : -hit.shadingNormal;
+    if (glm::dot(n.shading, toViewer) <= 0.0f) n.shading = n.geometric;  // interpolation overshot
+    n.lit = (n.frontFace || twoSided) ? n.shading : -n.shading;
+    return n;
+}
+
+// A direction towards a spherical light seen from `distance` away under the cone cosMax
+// (`frame` around the axis to its centre), uniform over that cone (pbrt's sphere sampling by
+// solid angle), and the distance along it to the sphere's near side.
+struct LightSample {
+    Vec3 direction;
+    float distance;
+};
+
+LightSample SampleSphereLight(const Frame& frame, float cosMax, float distance, float radius,
+                              Vec2 u) {
+    const float cosTheta = 1.0f - u.x * (1.0f - cosMax);
+    const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
+    const float phi = 6.28318530718f * u.y;
+    LightSample sample;
+    sample.direction = glm::normalize(
+        frame.ToWorld(Vec3(sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta)));
+    const float along = distance * cosTheta;
+    const float offAxis2 = distance * distance * sinTheta * sinTheta;
+    sample.distance = along - std::sqrt(std::max(0.0f, radius * radius - offAxis2));
+    return sample;
+}
+
+}  // namespace
+
+void Integrator::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit,
+                             const Vec3& toViewer, const MaterialData& m, int depth,
+                             uint64_t path, const StratifiedSampler& sampler, RayCounts& rays,
+                             Color& diffuse, Color& specular) const {
+    const LightData& light = world_.lights[li];
+    const Vec3& p = hit.position;
+    const Vec3 toCenter = light.center - p;
+    const float distance = glm::length(toCenter);
+    if (!(distance > 0.0f)) return;
+    const Vec3 axis = toCenter / distance;
+    // An exact point light (or a point inside the light's sphere): one direction.
+    const bool point = light.radius <= 0.0f || distance <= light.radius;
+    const int count = point ? 1 : std::max(1, settings_.lightSamples);
+    const float cosMax =
+        point ? 1.0f : std::sqrt(std::max(0.0f, 1.0f - (light.radius * light.radius) /
+                                                           (distance * distance)));
+    const Frame frame = Frame::FromAxis(axis);
+    // The shadow cache pays where neighbouring samples' shadow rays meet the same
+    // blocker: towards one point. Towards points spread over a sphere they seldom do, and a
+    // failed hint costs more than a hit saves (scenes/trade/soft_shadows.sdl: 5% slower
+    // with it), so a spherical light's samples share a hint at this point only.
+    uint32_t noHint = Geometry::kNoOccluder;
+    uint32_t& occluder = point ? occluders_[size_t(depth) * world_.lights.size() + li] : noHint;
     const bool hasSpecular = MaxComponent(m.ks) > 0.0f;
-    for (uint32_t li = 0; li < world_.lights.size(); ++li) {
-        const LightData& light = world_.lights[li];
-        const Vec3 toCenter = light.center - p;
-        const float distance = glm::length(toCenter);
-        if (!(distance > 0.0f)) continue;
-        const Vec3 axis = toCenter / distance;
-        // An exact point light (or a point inside the light's sphere): one direction.
-        const bool point = light.radius <= 0.0f || distance <= light.radius;
-        const int count = point ? 1 : std::max(1, settings_.lightSamples);
-        const float cosMax =
-            point ? 1.0f : std::sqrt(std::max(0.0f, 1.0f - (light.radius * light.radius) /
-                                                               (distance * distance)));
-        const Frame frame = Frame::FromAxis(axis);
-        // The shadow cache pays where neighbouring samples' shadow rays meet the same
-        // blocker: towards one point. Towards points spread over a sphere they seldom do, and a
-        // failed hint costs more than a hit saves (scenes/trade/soft_shadows.sdl: 5% slower
-        // with it), so a spherical light's samples share a hint at this point only.
-        uint32_t noHint = Geometry::kNoOccluder;
-        uint32_t& occluder = point ? occluders_[size_t(depth) * world_.lights.size() + li] : noHint;
-        Color lightDiffuse(0.0f), lightSpecular(0.0f);
-        for (int k = 0; k < count; ++k) {
-            Vec3 l = axis;
-            float lightDistance = distance;
-            if (!point) {
-                // Uniform over the cone of directions the sphere subtends (pbrt's sphere
-                // sampling by solid angle), then the distance to the sphere's near side.
-                const Vec2 u = sampler.Get2D(DecisionId(path, Decision::kLight, li), k, count);
-                const float cosTheta = 1.0f - u.x * (1.0f - cosMax);
-                const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
-                const float phi = 6.28318530718f * u.y;
-                l = glm::normalize(frame.ToWorld(
-                    Vec3(sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta)));
-                const float along = distance * cosTheta;
-                const float offAxis2 = distance * distance * sinTheta * sinTheta;
-                lightDistance =
-                    along - std::sqrt(std::max(0.0f, light.radius * light.radius - offAxis2));
-            }
-            const float cosine = glm::dot(nLight, l);
-            if (cosine <= 0.0f) continue;
-            const Color visible = Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l,
-                                                lightDistance, occluder, rays);
-            if (MaxComponent(visible) <= 0.0f) continue;
-            // A point light's hint is what blocked the last shadow ray towards it at this
-            // depth. Once a ray gets through, the next is most likely lit too, and testing
-            // the old blocker first would only cost it time: forget it (SPD teapot -7%).
-            if (point) occluder = Geometry::kNoOccluder;
-            lightDiffuse += visible * cosine;
-            if (hasSpecular) {
-                const float cosHalf = std::max(0.0f, glm::dot(nLight, glm::normalize(l + toViewer)));
-                lightSpecular += visible * std::pow(cosHalf, m.phongExponent);
-            }
+    Color lightDiffuse(0.0f), lightSpecular(0.0f);
+    for (int k = 0; k < count; ++k) {
+        LightSample sample{axis, distance};
+        if (!point) {
+            sample = SampleSphereLight(frame, cosMax, distance, light.radius,
+                                       sampler.Get2D(DecisionId(path, Decision::kLight, li), k,
+                                                     count));
         }
-        const float share = 1.0f / float(count);
-        diffuse += light.intensity * lightDiffuse * share;
-        specular += light.intensity * lightSpecular * share;
+        const Vec3& l = sample.direction;
+        const float cosine = glm::dot(lit, l);
+        if (cosine <= 0.0f) continue;
+        const Color visible = Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l,
+                                            sample.distance, occluder, rays);
+        if (MaxComponent(visible) <= 0.0f) continue;
+        // A point light's hint is what blocked the last shadow ray towards it at this
+        // depth. Once a ray gets through, the next is most likely lit too, and testing
+        // the old blocker first would only cost it time: forget it (SPD teapot -7%).
+        if (point) occluder = Geometry::kNoOccluder;
+        lightDiffuse += visible * cosine;
+        if (hasSpecular) {
+            const float cosHalf = std::max(0.0f, glm::dot(lit, glm::normalize(l + toViewer)));
+            lightSpecular += visible * std::pow(cosHalf, m.phongExponent);
+        }
     }
+    const float share = 1.0f / float(count);
+    diffuse += light.intensity * lightDiffuse * share;
+    specular += light.intensity * lightSpecular * share;
+}
 
-    Color texel(1.0f);
-    if (m.texture >= 0) {
-        texel = world_.textures[size_t(m.texture)].Lookup(
-            hit.uv * m.textureScale + m.textureOffset, m.wrap);
-    }
-    Color color = texel * (m.ka * world_.ambient + m.kd * diffuse) + m.ks * specular;
-
-    if (depth >= maxDepth_) return color;
+void Integrator::AddReflectionAndRefraction(const Ray& ray, const SurfaceHit& hit,
+                                            const MaterialData& m, bool frontFace,
+                                            const Vec3& ngFacing, const Vec3& nsFacing, int depth,
+                                            Color weight, uint64_t path,
+                                            const StratifiedSampler& sampler, RayCounts& rays,
+                                            Color& color) const {
+    const Vec3& p = hit.position;
     Color kr = m.reflectivity;
     Color kt = m.transparency;
     Vec3 refracted(0.0f);
@@ -282,6 +307,28 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
     } else if (transmits) {
         color += kt * Trace(transmitted, depth + 1, weight * kt, transmittedPath, sampler, rays);
     }
+}
+
+Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color weight,
+                        uint64_t path, const StratifiedSampler& sampler, RayCounts& rays) const {
+    const MaterialData& m = world_.materials[hit.material];
+    const Vec3 toViewer = -ray.direction;
+    const FacingNormals n = FaceViewer(hit, toViewer, m.twoSided);
+
+    Color diffuse(0.0f), specular(0.0f);
+    for (uint32_t li = 0; li < world_.lights.size(); ++li) {
+        GatherLight(li, hit, n.lit, toViewer, m, depth, path, sampler, rays, diffuse, specular);
+    }
+    Color texel(1.0f);
+    if (m.texture >= 0) {
+        texel = world_.textures[size_t(m.texture)].Lookup(
+            hit.uv * m.textureScale + m.textureOffset, m.wrap);
+    }
+    Color color = texel * (m.ka * world_.ambient + m.kd * diffuse) + m.ks * specular;
+
+    if (depth >= maxDepth_) return color;
+    AddReflectionAndRefraction(ray, hit, m, n.frontFace, n.geometric, n.shading, depth, weight,
+                               path, sampler, rays, color);
     return color;
 }
 

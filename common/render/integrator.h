@@ -32,6 +32,20 @@ private:
                 const StratifiedSampler& sampler, RayCounts& rays) const;
     Color Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color weight, uint64_t path,
                 const StratifiedSampler& sampler, RayCounts& rays) const;
+    // Adds light `li`'s Phong terms at the hit, Ip (N.L) and Ip (N.H)^n (before kd and ks),
+    // to diffuse and specular: one shadow ray for a point light, settings' lightSamples over
+    // a spherical one. `lit` is the normal the light falls on.
+    void GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit, const Vec3& toViewer,
+                     const MaterialData& m, int depth, uint64_t path,
+                     const StratifiedSampler& sampler, RayCounts& rays, Color& diffuse,
+                     Color& specular) const;
+    // Adds kr * L_reflected + kt * L_refracted to `color`, tracing the rays whose weight is
+    // worth it. ngFacing and nsFacing are the normals turned towards the viewer.
+    void AddReflectionAndRefraction(const Ray& ray, const SurfaceHit& hit, const MaterialData& m,
+                                    bool frontFace, const Vec3& ngFacing, const Vec3& nsFacing,
+                                    int depth, Color weight, uint64_t path,
+                                    const StratifiedSampler& sampler, RayCounts& rays,
+                                    Color& color) const;
     // Fraction of light passing from `origin` along `direction` for `distance`; 0 or 1 in an
     // opaque scene, attenuated by each transparent surface crossed otherwise.
     // `occluder` is the shadow cache entry of the light and depth (Geometry::Occluded).

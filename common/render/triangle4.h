@@ -64,6 +64,8 @@ struct alignas(16) TriangleLanes {
 
 // Fills `out` for the first `lanes` lanes of `block`; returns out.candidates. A lane left out
 // is one the scalar test rejects for this tMax (and so for any smaller one).
+// Long on purpose: one straight run of vector steps that mirrors the scalar test line for line
+// (the order of operations is what keeps the two bit-identical), with its scalar fallback.
 [[gnu::always_inline]] inline uint32_t EvaluateTriangleBlock(const TriangleRay4& r,
                                                              const TriangleBlock& block,
                                                              int lanes, float tMax,
