@@ -9,6 +9,8 @@
 
 #include "common/geometry/bounds.h"
 #include "common/geometry/frame.h"
+#include "common/geometry/constants.h"
+#include "common/render/decision.h"
 #include "common/render/ray_offset.h"
 #include "common/util/rng.h"
 
@@ -145,7 +147,7 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
             for (int s = 0; s < n * n; ++s) {
                 const util::SampleKey key{options.seed, uint32_t(x), uint32_t(y), uint32_t(s)};
                 const util::Uniform2 jitter = util::ToUniform2(
-                    util::HashKey(key, uint64_t(util::Dimension::kPixelJitter), 0));
+                    util::HashKey(key, uint64_t(render::Decision::kBenchPixelJitter), 0));
                 const float px = float(x) + (float(s % n) + jitter.u) / float(n);
                 const float py = float(y) + (float(s / n) + jitter.v) / float(n);
                 const float sx = (2 * px / float(options.width) - 1) * tanHalf * aspect;
@@ -162,16 +164,16 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
         if (!geometry.Intersect(ray, hit)) continue;
         const Vec3 n0 = glm::dot(hit.geometricNormal, ray.direction) < 0 ? hit.geometricNormal
                                                                          : -hit.geometricNormal;
-        // The pixel and sample are recovered from the ray index; the dimensions are the
-        // benchmark's own (any fixed value would do: they only need to be independent).
+        // The pixel and sample are recovered from the ray index; the decisions are the
+        // benchmark's own (any fixed ids would do: they only need to be independent).
         const uint32_t samples = uint32_t(n * n);
         const util::SampleKey key{options.seed, uint32_t(i / samples % options.width),
                                   uint32_t(i / samples / options.width), uint32_t(i % samples)};
-        const util::Uniform2 u = util::ToUniform2(util::HashKey(key, 1000, 0));
+        const util::Uniform2 u = util::ToUniform2(util::HashKey(key, uint64_t(render::Decision::kBenchDiffuse), 0));
         // Cosine-distributed: a uniform point on the unit disk lifted to the hemisphere
         // (Malley's method).
         const float r = std::sqrt(u.u);
-        const float angle = 2 * float(kPi) * u.v;
+        const float angle = kTwoPi * u.v;
         const Vec3 local(r * std::cos(angle), r * std::sin(angle),
                          std::sqrt(std::max(0.0f, 1 - u.u)));
         const Vec3 diffuse = glm::normalize(Frame::FromAxis(n0).ToWorld(local));
@@ -179,10 +181,10 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
             {render::OffsetRayOrigin(hit.position, n0, diffuse), diffuse, kInfinity});
 
         // A uniform point on the light sphere: z uniform in [-1, 1] (Archimedes).
-        const util::Uniform2 l = util::ToUniform2(util::HashKey(key, 1001, 0));
+        const util::Uniform2 l = util::ToUniform2(util::HashKey(key, uint64_t(render::Decision::kBenchLightPoint), 0));
         const float z = 1 - 2 * l.u;
         const float ring = std::sqrt(std::max(0.0f, 1 - z * z));
-        const float lightAngle = 2 * float(kPi) * l.v;
+        const float lightAngle = kTwoPi * l.v;
         const Vec3 onLight(ring * std::cos(lightAngle), ring * std::sin(lightAngle), z);
         const Vec3 target = scene.lightCenter + scene.lightRadius * onLight;
         const Vec3 origin = render::OffsetRayOrigin(hit.position, n0, target - hit.position);

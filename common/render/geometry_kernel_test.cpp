@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "common/geometry/constants.h"
 #include "common/render/geometry.h"
 #include "common/util/rng.h"
 
@@ -13,7 +14,7 @@ namespace {
 Vec3 Direction(const util::Uniform2& u) {
     const float z = 1 - 2 * u.u;
     const float r = std::sqrt(std::max(0.0f, 1 - z * z));
-    const float phi = 6.2831853f * u.v;
+    const float phi = kTwoPi * u.v;
     return {r * std::cos(phi), r * std::sin(phi), z};
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "common/geometry/constants.h"
 #include "common/render/sphere.h"
 #include "common/util/rng.h"
 
@@ -440,7 +441,7 @@ TEST(Cone, BoundsAreTightForATiltedCone) {
     const Vec3 v = glm::cross(w, u);
     Bounds3 sampled;
     for (int i = 0; i < 4096; ++i) {
-        const float angle = 2.0f * 3.14159265f * float(i) / 4096.0f;
+        const float angle = kTwoPi * float(i) / 4096.0f;
         const Vec3 around = std::cos(angle) * u + std::sin(angle) * v;
         sampled.Extend(base + r0 * around);
         sampled.Extend(apex + r1 * around);

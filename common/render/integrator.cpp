@@ -4,7 +4,9 @@
 #include <array>
 #include <cmath>
 
+#include "common/geometry/constants.h"
 #include "common/geometry/frame.h"
+#include "common/render/decision.h"
 #include "common/render/lobe.h"
 #include "common/render/optics.h"
 #include "common/render/ray_offset.h"
@@ -13,8 +15,7 @@ namespace rayfarm::render {
 namespace {
 
 // Random decisions along a ray tree are named by the path that led to them (a hash of the
-// branches taken from the camera) and what they decide.
-enum class Decision : uint64_t { kLight = 1, kGloss = 2, kTranslucency = 3 };
+// branches taken from the camera) and what they decide (decision.h).
 enum class Branch : uint64_t { kReflection = 1, kRefraction = 2 };
 
 constexpr uint64_t kCameraPath = 0x63616d657261ULL;  // "camera"
@@ -180,7 +181,7 @@ LightSample SampleSphereLight(const Frame& frame, float cosMax, float distance, 
                               Vec2 u) {
     const float cosTheta = 1.0f - u.x * (1.0f - cosMax);
     const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
-    const float phi = 6.28318530718f * u.y;
+    const float phi = kTwoPi * u.y;
     LightSample sample;
     sample.direction = glm::normalize(
         frame.ToWorld(Vec3(sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta)));

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "common/geometry/constants.h"
 #include "common/geometry/frame.h"
 #include "common/geometry/vec.h"
 
@@ -16,7 +17,7 @@ inline Vec3 SampleLobe(const Vec3& axis, float width, Vec2 u) {
     const float exponent = 2.0f / (width * width);
     const float cosTheta = std::pow(1.0f - u.x, 1.0f / (exponent + 1.0f));  // 1 - u.x in (0, 1]
     const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
-    const float phi = 6.28318530718f * u.y;
+    const float phi = kTwoPi * u.y;
     const Frame frame = Frame::FromAxis(axis);
     return glm::normalize(
         frame.ToWorld(Vec3(sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta)));

@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "common/geometry/vec.h"
+#include "common/render/decision.h"
 #include "common/util/permutation.h"
 #include "common/util/rng.h"
 
@@ -28,7 +29,7 @@ public:
     // The jitter of the camera sample inside its own sub-pixel cell, in [0, 1)^2.
     Vec2 PixelJitter() const {
         util::Uniform2 u =
-            util::ToUniform2(util::HashKeyOfPixel(pixelHash_, sample_, kPixelJitterDecision, 0));
+            util::ToUniform2(util::HashKeyOfPixel(pixelHash_, sample_, uint64_t(Decision::kPixelJitter), 0));
         return {u.u, u.v};
     }
 
@@ -51,7 +52,6 @@ public:
     }
 
 private:
-    static constexpr uint64_t kPixelJitterDecision = 0x70697865ULL;  // "pixe"
     static constexpr uint64_t kPermutationTag = 0xffffffffULL;
     static constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;
     uint64_t pixelHash_;

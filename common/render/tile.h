@@ -6,6 +6,7 @@
 
 #include "common/geometry/vec.h"
 #include "common/render/filter.h"
+#include "common/render/reconstruction.h"
 
 namespace rayfarm::render {
 
@@ -90,8 +91,8 @@ void FrameLayout::ForEachBorderPartial(const TileRect& tile, const Visit& visit)
             const bool inside = px >= tile.x0 && px < tile.x1 && py >= tile.y0 && py < tile.y1;
             // Pixels just outside the tile face it, so they are band pixels of their own tile.
             if (inside && IsInterior(tile, px, py)) continue;
-            for (int k = 0; k < 9; ++k) {
-                const int qx = px + k % 3 - 1, qy = py + k / 3 - 1;
+            for (int k = 0; k < kNeighbourhood; ++k) {
+                const int qx = px + NeighbourDx(k), qy = py + NeighbourDy(k);
                 if (qx >= tile.x0 && qx < tile.x1 && qy >= tile.y0 && qy < tile.y1) {
                     visit(px, py, k);
                 }

@@ -22,14 +22,8 @@ constexpr uint64_t HashCombine(uint64_t h, uint64_t v) {
     return Mix64(h ^ (v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2)));
 }
 
-// Which random decision a number feeds. New decisions get new values; never reuse one.
-enum class Dimension : uint32_t {
-    kPixelJitter = 0,
-    kLight = 1,        // + 2 per light-sample index is added by callers via the `index` argument
-    kGloss = 2,
-    kTranslucency = 3,
-    kPermutation = 4,  // the per-pixel shuffle of strata for each decision
-};
+// Which random decision a number feeds (the `dimension` below) is named in one registry:
+// render::Decision (common/render/decision.h).
 
 // The key of one camera sample. All decisions along its path derive from it.
 struct SampleKey {

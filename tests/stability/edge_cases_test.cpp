@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/geometry/constants.h"
 #include "common/render/geometry.h"
 #include "common/render/ray_offset.h"
 #include "common/render/texture.h"
@@ -27,7 +28,7 @@ Vec3 RandomDirection(uint64_t seed, uint64_t i) {
     const util::Uniform2 u = util::ToUniform2(util::HashCombine(seed, i));
     const float z = 1.0f - 2.0f * u.u;
     const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
-    const float phi = 6.28318530718f * u.v;
+    const float phi = kTwoPi * u.v;
     return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
