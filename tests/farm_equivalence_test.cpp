@@ -88,7 +88,7 @@ TEST_F(FarmEquivalenceTest, SameBytesWithThreadsPerWorkerAndOtherFilter) {
 }
 
 // Issue 3's budget: at most 48 bytes on the wire per pixel at 4x4 samples and 32-pixel
-// tiles (float RGB interior pixels plus the band samples come to about 34).
+// tiles (float RGB interior pixels plus the band pixels' partial sums come to about 34).
 TEST_F(FarmEquivalenceTest, BytesPerPixelWithinBudget) {
     render::RenderSettings settings = SmallSettings(32);
     settings.width = 256;

@@ -9,7 +9,7 @@
 namespace rayfarm::render {
 
 // Traces every camera sample of a tile, reconstructs the pixels the tile can finish alone and
-// returns the raw samples of the rest (see FrameLayout). One per thread: it reuses a scratch
+// returns, for the rest, the partial sums of its own samples (see FrameLayout). One per thread: it reuses a scratch
 // buffer from tile to tile, so the sample loop allocates nothing.
 class TileRenderer {
 public:
