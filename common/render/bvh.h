@@ -68,10 +68,12 @@ struct alignas(64) WideBvhNode {
 };
 static_assert(sizeof(WideBvhNode) == 256, "four cache lines per node");
 
+// The defaults are what the tracer builds with (Geometry::Build), so that the BVH's tests test
+// the tree that renders.
 struct BvhBuildOptions {
     int bins = 32;                // SAH candidate planes per axis are bins - 1
-    int maxLeafPrimitives = 4;    // a larger node is always split
-    float traversalCost = 1.0f;   // of visiting a node, relative to one primitive test
+    int maxLeafPrimitives = 8;    // a larger node is always split
+    float traversalCost = 3.0f;   // of visiting a node, relative to one primitive test
 };
 
 class Bvh {

@@ -170,7 +170,7 @@ void ExpectWellFormed(const Bvh& bvh, const std::vector<Bounds3>& boxes,
         ++reached[i];
         const BvhNode& node = nodes[i];
         if (node.IsLeaf()) {
-            EXPECT_LE(node.count, 4);
+            EXPECT_LE(node.count, BvhBuildOptions{}.maxLeafPrimitives);
             for (uint32_t k = node.offset; k < node.offset + node.count; ++k) {
                 ASSERT_LT(k, order.size());
                 ++covered[k];
@@ -410,7 +410,7 @@ TEST(Bvh, IdenticalCentroidsAndExponentialSpacingStayShallow) {
         Bvh bvh;
         const std::vector<uint32_t> order = bvh.Build(boxes);
         ExpectWellFormed(bvh, boxes, order);
-        EXPECT_LE(bvh.Depth(), 12);  // halving by count: ceil(log2(1999 / 4)) + 1
+        EXPECT_LE(bvh.Depth(), 12);  // halving by count: ceil(log2(1999 / 8)) + 1 = 9
         ExpectTraversalIsConservative(bvh, boxes, order, 41, {Vec3(-3), Vec3(3)});
     }
     {

@@ -218,10 +218,7 @@ void Geometry::Build() {
     util::LargeVector<Bounds3> bounds;
     util::LargeVector<uint32_t> tags;
     g.CollectHittable(bounds, tags);
-    BvhBuildOptions bvhOptions;
-    bvhOptions.traversalCost = 3.0f;
-    bvhOptions.maxLeafPrimitives = 8;
-    const std::vector<uint32_t> order = g.bvh.Build(bounds, bvhOptions);
+    const std::vector<uint32_t> order = g.bvh.Build(bounds, BvhBuildOptions{});
     g.bvh.ReleaseBinaryNodes();  // the traversal reads only the wide tree
     bounds = {};
     g.LayOutLeaves(LeafOrder{tags, order});

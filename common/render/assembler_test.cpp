@@ -1,0 +1,149 @@
+#include "common/render/assembler.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "common/render/reconstruction.h"
+
+namespace rayfarm::render {
+namespace {
+
+// A made-up sample for every sub-pixel cell of the frame: distinct, so that a partial put in
+// the wrong place shows.
+Color SampleAt(int sx, int sy) {
+    return Color(0.25f * float(sx) + 0.5f, 0.125f * float(sy), 0.01f * float((sx * 7) ^ sy));
+}
+
+// What a tile ships for these samples: its interior pixels reconstructed whole, and its
+// partial sums for band pixels, as TileRenderer makes them.
+TileResult ResultOf(const FrameLayout& layout, const Filter& filter, int tileIndex) {
+    TileResult result;
+    result.tileIndex = tileIndex;
+    result.rect = layout.Tile(tileIndex);
+    const TileRect& r = result.rect;
+    for (int y = r.y0; y < r.y1; ++y) {
+        for (int x = r.x0; x < r.x1; ++x) {
+            if (!layout.IsInterior(r, x, y)) continue;
+            result.interiorPixels.push_back(
+                ReconstructPixel(filter, x, y, layout.width(), layout.height(), SampleAt));
+        }
+    }
+    layout.ForEachBorderPartial(r, [&](int px, int py, int k) {
+        result.borderPartials.push_back(
+            PartialSum(filter, px, py, px + NeighbourDx(k), py + NeighbourDy(k), SampleAt));
+    });
+    result.rays.camera = uint64_t(r.pixels());
+    return result;
+}
+
+class AssemblerTest : public ::testing::Test {
+protected:
+    const Filter filter_{FilterKind::kGaussian, 4, 0.5f};
+};
+
+// Tiles in any order give every pixel, band pixels included, the very bits of the pixel
+// reconstructed from the whole frame's samples at once.
+TEST_F(AssemblerTest, AnyOrderGivesThePixelsOfTheWholeFrame) {
+    const int width = 13, height = 10;
+    for (const int tileSize : {3, 5, 16}) {
+        const FrameLayout layout(width, height, tileSize, filter_);
+        std::vector<int> order(size_t(layout.tileCount()));
+        for (int i = 0; i < layout.tileCount(); ++i) order[size_t(i)] = i;
+        std::reverse(order.begin(), order.end());
+        std::rotate(order.begin(), order.begin() + order.size() / 2, order.end());
+        Assembler assembler(layout, filter_);
+        uint64_t cameraRays = 0;
+        for (const int tile : order) {
+            EXPECT_FALSE(assembler.Complete());
+            const TileResult result = ResultOf(layout, filter_, tile);
+            cameraRays += result.rays.camera;
+            bool accepted = false;
+            ASSERT_TRUE(assembler.Add(result, &accepted).ok());
+            EXPECT_TRUE(accepted);
+            EXPECT_TRUE(assembler.HasTile(tile));
+        }
+        ASSERT_TRUE(assembler.Complete());
+        EXPECT_EQ(assembler.tilesDone(), layout.tileCount());
+        EXPECT_EQ(assembler.rays().camera, cameraRays);
+        const image::Image image = assembler.Finish();
+        ASSERT_EQ(image.width, width);
+        ASSERT_EQ(image.height, height);
+        for (int y = 0; y < height; ++y) {
+            for (int x = 0; x < width; ++x) {
+                const Color whole = ReconstructPixel(filter_, x, y, width, height, SampleAt);
+                ASSERT_EQ(image.at(x, y), whole) << "tile size " << tileSize << " pixel " << x
+                                                 << "," << y;
+            }
+        }
+    }
+}
+
+TEST_F(AssemblerTest, ADuplicateTileIsIgnored) {
+    const FrameLayout layout(8, 8, 4, filter_);
+    Assembler assembler(layout, filter_);
+    const TileResult result = ResultOf(layout, filter_, 1);
+    bool accepted = false;
+    ASSERT_TRUE(assembler.Add(result, &accepted).ok());
+    EXPECT_TRUE(accepted);
+    TileResult again = result;
+    for (Color& c : again.interiorPixels) c = Color(99.0f);
+    ASSERT_TRUE(assembler.Add(again, &accepted).ok());
+    EXPECT_FALSE(accepted);
+    EXPECT_EQ(assembler.tilesDone(), 1);
+    EXPECT_EQ(assembler.rays().camera, result.rays.camera);
+    const image::Image preview = assembler.Preview(Color(-1.0f));
+    EXPECT_EQ(preview.at(5, 0), result.interiorPixels[0]);  // tile 1's first interior pixel
+}
+
+TEST_F(AssemblerTest, MalformedResultsAreRefusedWithAReason) {
+    const FrameLayout layout(8, 8, 4, filter_);
+    Assembler assembler(layout, filter_);
+    TileResult outOfRange = ResultOf(layout, filter_, 0);
+    outOfRange.tileIndex = 4;
+    const Status range = assembler.Add(outOfRange);
+    ASSERT_FALSE(range.ok());
+    EXPECT_NE(range.message().find("out of range"), std::string::npos) << range.message();
+
+    TileResult wrongRect = ResultOf(layout, filter_, 0);
+    wrongRect.rect = layout.Tile(1);
+    const Status rect = assembler.Add(wrongRect);
+    ASSERT_FALSE(rect.ok());
+    EXPECT_NE(rect.message().find("wrong rectangle"), std::string::npos) << rect.message();
+
+    TileResult shortPartials = ResultOf(layout, filter_, 0);
+    shortPartials.borderPartials.pop_back();
+    const Status count = assembler.Add(shortPartials);
+    ASSERT_FALSE(count.ok());
+    EXPECT_NE(count.message().find("partials; expected"), std::string::npos) << count.message();
+
+    TileResult extraPixel = ResultOf(layout, filter_, 0);
+    extraPixel.interiorPixels.push_back(Color(0.0f));
+    EXPECT_FALSE(assembler.Add(extraPixel).ok());
+    EXPECT_EQ(assembler.tilesDone(), 0);  // nothing malformed was taken in
+    EXPECT_FALSE(assembler.HasTile(0));
+}
+
+// A preview shows what has arrived and `pending` elsewhere; band pixels of arrived tiles
+// come from the partials at hand, the final value once all their tiles are in.
+TEST_F(AssemblerTest, PreviewShowsArrivedTilesAndPendingElsewhere) {
+    const FrameLayout layout(8, 8, 4, filter_);
+    Assembler assembler(layout, filter_);
+    const Color pending(0.0f, 1.0f, 0.0f);
+    for (const int tile : {0, 1, 2}) ASSERT_TRUE(assembler.Add(ResultOf(layout, filter_, tile)).ok());
+    const image::Image preview = assembler.Preview(pending);
+    const auto whole = [&](int x, int y) {
+        return ReconstructPixel(filter_, x, y, 8, 8, SampleAt);
+    };
+    EXPECT_EQ(preview.at(5, 5), pending);  // tile 3 is not in
+    EXPECT_EQ(preview.at(7, 7), pending);
+    EXPECT_EQ(preview.at(1, 1), whole(1, 1));  // interior
+    EXPECT_EQ(preview.at(3, 0), whole(3, 0));  // band, both its tiles in
+    EXPECT_NE(preview.at(3, 3), whole(3, 3));  // band, tile 3's partial missing
+    EXPECT_FALSE(assembler.Complete());
+}
+
+}  // namespace
+}  // namespace rayfarm::render

@@ -1,0 +1,103 @@
+#include "common/render/tile.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <tuple>
+#include <vector>
+
+#include "common/render/filter.h"
+#include "common/render/reconstruction.h"
+
+namespace rayfarm::render {
+namespace {
+
+bool Contains(const TileRect& r, int x, int y) {
+    return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1;
+}
+
+TEST(FrameLayout, TilesCoverTheFrameOnceInRowMajorOrderClippedAtTheEdges) {
+    const Filter filter(FilterKind::kGaussian, 4, 0.5f);
+    const FrameLayout layout(10, 7, 4, filter);
+    EXPECT_EQ(layout.tilesX(), 3);
+    EXPECT_EQ(layout.tilesY(), 2);
+    EXPECT_EQ(layout.tileCount(), 6);
+    EXPECT_EQ(layout.Tile(1), (TileRect{4, 0, 8, 4}));
+    EXPECT_EQ(layout.Tile(2), (TileRect{8, 0, 10, 4}));  // clipped on the right
+    EXPECT_EQ(layout.Tile(5), (TileRect{8, 4, 10, 7}));  // and at the bottom
+    for (int y = 0; y < 7; ++y) {
+        for (int x = 0; x < 10; ++x) {
+            int holders = 0;
+            for (int t = 0; t < layout.tileCount(); ++t) holders += Contains(layout.Tile(t), x, y);
+            EXPECT_EQ(holders, 1) << x << "," << y;
+            EXPECT_TRUE(Contains(layout.Tile(layout.TileIndexOf(x, y)), x, y)) << x << "," << y;
+        }
+    }
+}
+
+TEST(FrameLayout, BoxFilterLeavesNoBandPixelsAndNoPartials) {
+    const Filter box(FilterKind::kBox, 4, 0.5f);
+    const FrameLayout layout(9, 9, 4, box);
+    int visits = 0;
+    for (int t = 0; t < layout.tileCount(); ++t) {
+        layout.ForEachBorderPartial(layout.Tile(t), [&](int, int, int) { ++visits; });
+    }
+    EXPECT_EQ(visits, 0);
+    for (int y = 0; y < 9; ++y) {
+        for (int x = 0; x < 9; ++x) EXPECT_FALSE(layout.IsBand(x, y)) << x << "," << y;
+    }
+}
+
+// Band pixels are the tile edge pixels that face a neighbour tile; edge pixels on the image
+// border face nothing and stay interior.
+TEST(FrameLayout, BandPixelsAreTheEdgesThatFaceANeighbourTile) {
+    const Filter filter(FilterKind::kGaussian, 4, 0.5f);
+    const FrameLayout layout(8, 8, 4, filter);
+    EXPECT_FALSE(layout.IsBand(0, 0));  // the image's corner
+    EXPECT_FALSE(layout.IsBand(1, 1));
+    EXPECT_FALSE(layout.IsBand(0, 2));  // left edge of the image
+    EXPECT_TRUE(layout.IsBand(3, 0));   // faces the tile on the right
+    EXPECT_TRUE(layout.IsBand(1, 3));   // faces the tile below
+    EXPECT_TRUE(layout.IsBand(3, 3));
+    EXPECT_TRUE(layout.IsBand(4, 4));
+    EXPECT_FALSE(layout.IsBand(7, 7));
+    EXPECT_FALSE(layout.IsBand(6, 5));
+}
+
+// The assembler's contract: over all tiles, every band pixel gets exactly one partial for
+// each of its source pixels inside the image, from the tile that holds the source pixel, and
+// each tile names them row-major by band pixel, then in kNeighbourhood order.
+TEST(FrameLayout, BorderPartialsCoverEveryBandPixelsSourcesOnceInOrder) {
+    const Filter filter(FilterKind::kGaussian, 3, 0.5f);
+    const FrameLayout layout(11, 9, 4, filter);
+    std::map<std::tuple<int, int, int>, int> seen;
+    for (int t = 0; t < layout.tileCount(); ++t) {
+        const TileRect tile = layout.Tile(t);
+        std::tuple<int, int, int> previous{-1, -1, -1};
+        layout.ForEachBorderPartial(tile, [&](int px, int py, int k) {
+            EXPECT_TRUE(layout.IsBand(px, py)) << px << "," << py;
+            EXPECT_TRUE(Contains(tile, px + NeighbourDx(k), py + NeighbourDy(k)));
+            const std::tuple<int, int, int> rowMajor{py, px, k};
+            EXPECT_LT(previous, rowMajor);
+            previous = rowMajor;
+            ++seen[{px, py, k}];
+        });
+    }
+    size_t expected = 0;
+    for (int py = 0; py < layout.height(); ++py) {
+        for (int px = 0; px < layout.width(); ++px) {
+            if (!layout.IsBand(px, py)) continue;
+            for (int k = 0; k < kNeighbourhood; ++k) {
+                const int qx = px + NeighbourDx(k), qy = py + NeighbourDy(k);
+                if (qx < 0 || qy < 0 || qx >= layout.width() || qy >= layout.height()) continue;
+                ++expected;
+                EXPECT_EQ((seen[{px, py, k}]), 1) << px << "," << py << " k " << k;
+            }
+        }
+    }
+    EXPECT_EQ(seen.size(), expected);
+    EXPECT_GT(expected, 100u);
+}
+
+}  // namespace
+}  // namespace rayfarm::render
