@@ -1,8 +1,8 @@
-#include "trade/trade_front.h"
+#include "trade/pareto_front.h"
 
 #include <gtest/gtest.h>
 
-namespace rayfarm::cli {
+namespace rayfarm::trade {
 namespace {
 
 TradePoint Point(int spp, int lightSamples, double seconds, double rmse, double psnr = 0) {
@@ -18,18 +18,18 @@ TradePoint Point(int spp, int lightSamples, double seconds, double rmse, double 
 
 TEST(TradeFront, KeepsOnlyUndominatedPointsInOrderOfTime) {
     std::vector<TradePoint> points = {
-        Point(4, 1, 0.4, 0.006),  // 0: front
-        Point(1, 1, 0.05, 0.06),  // 1: front
-        Point(3, 4, 0.5, 0.010),  // 2: slower than 0 and worse: dominated
-        Point(2, 1, 0.1, 0.015),  // 3: front
-        Point(8, 1, 2.0, 0.0036), // 4: front
+        Point(4, 1, 0.4, 0.006),   // 0: front
+        Point(1, 1, 0.05, 0.06),   // 1: front
+        Point(3, 4, 0.5, 0.010),   // 2: slower than 0 and worse: dominated
+        Point(2, 1, 0.1, 0.015),   // 3: front
+        Point(8, 1, 2.0, 0.0036),  // 4: front
     };
     EXPECT_EQ(ParetoFront(points), (std::vector<size_t>{1, 3, 0, 4}));
 }
 
 TEST(TradeFront, NoiseLevelGainsDoNotJoin) {
     std::vector<TradePoint> points = {Point(2, 1, 0.1, 0.0100), Point(2, 2, 0.2, 0.0099)};
-    EXPECT_EQ(ParetoFront(points).size(), 1u);       // 1% less error is the bar
+    EXPECT_EQ(ParetoFront(points).size(), 1u);  // 1% less error is the bar
     EXPECT_EQ(ParetoFront(points, 0.0).size(), 2u);
 }
 
@@ -41,18 +41,11 @@ TEST(TradeFront, AnIdenticalImageFromAGreedierSettingNeverStandsForIt) {
 
 TEST(TradeFront, CheapestReachingATarget) {
     std::vector<TradePoint> points = {Point(1, 1, 0.05, 0.06, 24.2), Point(2, 1, 0.1, 0.015, 36.4),
-                                      Point(4, 1, 0.4, 0.006, 43.7), Point(8, 1, 2.0, 0.0036, 48.8)};
+                                      Point(4, 1, 0.4, 0.006, 43.7),
+                                      Point(8, 1, 2.0, 0.0036, 48.8)};
     EXPECT_EQ(CheapestReaching(points, 40.0), std::optional<size_t>(2));
     EXPECT_EQ(CheapestReaching(points, 60.0), std::nullopt);
 }
 
-TEST(TradeFront, CsvMarksTheFront) {
-    std::vector<TradePoint> points = {Point(1, 1, 0.05, 0.06), Point(3, 1, 0.5, 0.1)};
-    const std::string csv = TradeCsv(points);
-    EXPECT_EQ(csv.substr(0, csv.find('\n')).find("pareto"), csv.find("pareto"));
-    EXPECT_NE(csv.find(",1\n"), std::string::npos);
-    EXPECT_NE(csv.find(",0\n"), std::string::npos);
-}
-
 }  // namespace
-}  // namespace rayfarm::cli
+}  // namespace rayfarm::trade

@@ -1,0 +1,66 @@
+#include "trade/report.h"
+
+#include <gtest/gtest.h>
+
+namespace rayfarm::trade {
+namespace {
+
+TradePoint Point(int spp, int lightSamples, double seconds, double rmse, double psnr) {
+    TradePoint p;
+    p.family = "spp";
+    p.settings.samplesPerAxis = spp;
+    p.settings.lightSamples = lightSamples;
+    p.settings.maxDepth = 8;
+    p.seconds = seconds;
+    p.rays = 1000;
+    p.rmse = rmse;
+    p.psnr = psnr;
+    p.ssim = 0.9;
+    return p;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+    std::vector<std::string> lines;
+    size_t start = 0;
+    for (size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1) {
+        lines.push_back(text.substr(start, end - start));
+    }
+    return lines;
+}
+
+TEST(TradeReport, CsvColumnsAndRowsAsDocumented) {
+    std::vector<TradePoint> points = {Point(1, 1, 0.05, 0.06, 24.4), Point(3, 1, 0.5, 0.1, 20.0)};
+    points[1].settings.filter = render::FilterKind::kBox;
+    const std::vector<std::string> lines = Lines(TradeCsv(points));
+    ASSERT_EQ(lines.size(), 3u);
+    EXPECT_EQ(lines[0],
+              "family,spp_per_axis,samples_per_pixel,light_samples,gloss_translucency_samples,"
+              "max_depth,filter,seconds,rays,rays_per_second,rmse,psnr_db,ssim,pareto");
+    EXPECT_EQ(lines[1], "spp,1,1,1,1,8,gaussian,0.050000,1000,20000,0.06,24.400,0.90000,1");
+    EXPECT_EQ(lines[2], "spp,3,9,1,9,8,box,0.500000,1000,2000,0.1,20.000,0.90000,0");
+}
+
+TEST(TradeReport, TableListsOnlyTheFront) {
+    std::vector<TradePoint> points = {Point(1, 1, 0.05, 0.06, 24.4), Point(3, 1, 0.5, 0.1, 20.0),
+                                      Point(2, 1, 0.1, 0.015, 36.5)};
+    const std::vector<std::string> lines = Lines(TradeTable(points));
+    ASSERT_EQ(lines.size(), 3u);  // the header and two settings
+    EXPECT_EQ(lines[1].find("  1x1 L1 d8 "), 0u);
+    EXPECT_EQ(lines[2].find("  2x2 L1 d8 "), 0u);
+}
+
+TEST(TradeReport, SummaryNamesTheCheapestSettingAsFlags) {
+    std::vector<TradePoint> points = {Point(1, 1, 0.05, 0.06, 24.4), Point(2, 4, 0.1, 0.015, 36.5)};
+    const std::string summary = FrontSummary(points, 30.0);
+    EXPECT_NE(summary.find("Pareto front of 2 settings measured"), std::string::npos);
+    EXPECT_NE(summary.find("cheapest setting reaching 30.0 dB: 2x2 L4 d8 (0.100 s, 36.50 dB, "
+                           "SSIM 0.9000): --spp 2 --light-samples 4 --max-depth 8 "
+                           "--filter gaussian\n"),
+              std::string::npos);
+    EXPECT_NE(FrontSummary(points, 40.0).find("no setting measured reaches 40.0 dB\n"),
+              std::string::npos);
+    EXPECT_EQ(FrontSummary(points, std::nullopt).find("cheapest"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rayfarm::trade

@@ -1,0 +1,25 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/render/settings.h"
+
+namespace rayfarm::trade {
+
+// One setting tried, and what it cost and bought.
+struct TradePoint {
+    std::string family;  // the knob swept: "spp", "light-samples", "depth", "filter", "grid"
+    render::RenderSettings settings;
+    double seconds = 0;  // wall time, median of the repetitions
+    uint64_t rays = 0;
+    double rmse = 0, psnr = 0, ssim = 0;
+};
+
+// "4x4 L2 d8" (NxN camera samples, light samples, depth limit), " box" added for the box filter.
+std::string ShortLabel(const render::RenderSettings& settings);
+
+// The filter as `rayfarm render --filter` names it: "gaussian" or "box".
+const char* FilterName(render::FilterKind filter);
+
+}  // namespace rayfarm::trade
