@@ -1,0 +1,178 @@
+#include "worker/worker.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <future>
+
+#include "common/farm/bundle.h"
+#include "common/farm/convert.h"
+#include "common/net/framing.h"
+#include "common/util/stopwatch.h"
+#include "worker/test_scenes.h"
+
+namespace rayfarm::worker {
+namespace {
+
+// The worker's side of the protocol against a scripted coordinator on a ROUTER socket.
+class WorkerTest : public ::testing::Test {
+protected:
+    WorkerTest() {
+        endpoint_ =
+            "ipc://" + ::testing::TempDir() + "worker-test-" + std::to_string(getpid()) + ".ipc";
+        net::ConfigureSocket(router_);
+        router_.bind(endpoint_);
+    }
+    ~WorkerTest() override {
+        if (!worker_.valid()) return;
+        // A test that failed midway: end the worker rather than hang (RequestStop sticks for
+        // the rest of this process, so it is the last resort).
+        if (worker_.wait_for(std::chrono::seconds(1)) != std::future_status::ready) RequestStop();
+        worker_.wait();
+    }
+
+    void StartWorker(int threads) {
+        WorkerOptions options;
+        options.connect = endpoint_;
+        options.threads = threads;
+        options.once = true;  // a Release ends it
+        worker_ = std::async(std::launch::async, [options] { return RunWorker(options); });
+    }
+
+    // The next message other than a heartbeat; fails the test after 20 s.
+    proto::Envelope Next() {
+        util::Stopwatch clock;
+        while (clock.Seconds() < 20) {
+            zmq::pollitem_t item{router_.handle(), 0, ZMQ_POLLIN, 0};
+            zmq::poll(&item, 1, std::chrono::milliseconds(100));
+            net::Incoming incoming;
+            while (net::ReceiveFrom(router_, &incoming, &counters_)) {
+                EXPECT_TRUE(incoming.status.ok()) << incoming.status.message();
+                peer_ = incoming.peer;
+                if (!incoming.envelope.has_heartbeat()) return incoming.envelope;
+            }
+        }
+        ADD_FAILURE() << "no message from the worker";
+        return {};
+    }
+
+    void Send(const proto::Envelope& envelope) {
+        ASSERT_TRUE(net::SendTo(router_, peer_, envelope, &counters_));
+    }
+
+    void Welcome(int creditsPerThread) {
+        proto::Envelope welcome;
+        welcome.mutable_welcome()->set_worker_id("w7");
+        welcome.mutable_welcome()->set_credits_per_thread(creditsPerThread);
+        Send(welcome);
+    }
+
+    void SendJob(int tile, const std::string& bundleHash) {
+        proto::Envelope envelope;
+        proto::TileJob* job = envelope.mutable_tile_job();
+        job->mutable_key()->set_render_id(5);
+        job->mutable_key()->set_tile_index(tile);
+        job->mutable_key()->set_attempt(0);
+        job->set_bundle_hash(bundleHash);
+        render::RenderSettings settings;
+        settings.width = 32;
+        settings.height = 16;
+        settings.samplesPerAxis = 1;
+        settings.tileSize = 16;
+        farm::ToProto(settings, job->mutable_settings());
+        Send(envelope);
+    }
+
+    void SendCancel(int tile) {
+        proto::Envelope envelope;
+        envelope.mutable_cancel_tile()->mutable_key()->set_render_id(5);
+        envelope.mutable_cancel_tile()->mutable_key()->set_tile_index(tile);
+        envelope.mutable_cancel_tile()->mutable_key()->set_attempt(0);
+        Send(envelope);
+    }
+
+    int Release() {
+        proto::Envelope release;
+        release.mutable_release()->set_render_id(5);
+        Send(release);
+        EXPECT_EQ(worker_.wait_for(std::chrono::seconds(20)), std::future_status::ready);
+        return worker_.get();
+    }
+
+    std::string endpoint_;
+    zmq::context_t context_;
+    zmq::socket_t router_{context_, zmq::socket_type::router};
+    net::WireCounters counters_;
+    std::string peer_;
+    std::future<int> worker_;
+};
+
+TEST_F(WorkerTest, SaysHelloAndGivesCreditsForEveryThreadOnceWelcomed) {
+    StartWorker(3);
+    proto::Envelope hello = Next();
+    ASSERT_TRUE(hello.has_hello());
+    EXPECT_EQ(hello.hello().protocol_version(), farm::kProtocolVersion);
+    EXPECT_EQ(hello.hello().threads(), 3);
+    Welcome(4);
+    proto::Envelope credit = Next();
+    ASSERT_TRUE(credit.has_credit());
+    EXPECT_EQ(credit.credit().count(), 12);
+    EXPECT_EQ(Release(), kExitOk);
+}
+
+TEST_F(WorkerTest, FetchesABundleOnceAndAnswersEveryJobExactlyOnce) {
+    const farm::SceneBundle bundle = testing::SphereBundle();
+    const std::string hash = farm::BundleHash(bundle);
+    StartWorker(1);
+    ASSERT_TRUE(Next().has_hello());
+    Welcome(2);
+    ASSERT_TRUE(Next().has_credit());
+
+    SendJob(0, hash);
+    proto::Envelope request = Next();
+    ASSERT_TRUE(request.has_bundle_request());
+    EXPECT_EQ(request.bundle_request().hash(), hash);
+    SendJob(1, hash);  // parked behind the same request
+    // Cancelled while parked: answered at once, so its credit comes back.
+    SendCancel(1);
+    proto::Envelope cancelled = Next();
+    ASSERT_TRUE(cancelled.has_tile_failed()) << cancelled.DebugString();
+    EXPECT_EQ(cancelled.tile_failed().key().tile_index(), 1);
+    EXPECT_TRUE(cancelled.tile_failed().cancelled());
+
+    proto::Envelope bundleMessage;
+    farm::ToProto(bundle, hash, bundleMessage.mutable_bundle());
+    Send(bundleMessage);
+    proto::Envelope result = Next();
+    ASSERT_TRUE(result.has_tile_result()) << result.DebugString();
+    EXPECT_EQ(result.tile_result().key().render_id(), 5u);
+    EXPECT_EQ(result.tile_result().key().tile_index(), 0);
+
+    // Cached now: the next job renders without asking again.
+    SendJob(1, hash);
+    proto::Envelope second = Next();
+    ASSERT_TRUE(second.has_tile_result()) << second.DebugString();
+    EXPECT_EQ(second.tile_result().key().tile_index(), 1);
+    EXPECT_EQ(Release(), kExitOk);
+}
+
+TEST_F(WorkerTest, AJobWithBadSettingsFailsWithoutFetchingItsBundle) {
+    StartWorker(1);
+    ASSERT_TRUE(Next().has_hello());
+    Welcome(2);
+    ASSERT_TRUE(Next().has_credit());
+    proto::Envelope envelope;
+    envelope.mutable_tile_job()->mutable_key()->set_render_id(5);
+    envelope.mutable_tile_job()->mutable_key()->set_tile_index(0);
+    envelope.mutable_tile_job()->set_bundle_hash("none");
+    envelope.mutable_tile_job()->mutable_settings()->set_width(-1);
+    Send(envelope);
+    proto::Envelope failed = Next();
+    ASSERT_TRUE(failed.has_tile_failed()) << failed.DebugString();
+    EXPECT_FALSE(failed.tile_failed().bundle_error());
+    EXPECT_FALSE(failed.tile_failed().cancelled());
+    EXPECT_EQ(Release(), kExitOk);
+}
+
+}  // namespace
+}  // namespace rayfarm::worker
