@@ -11,8 +11,9 @@ if(RAYFARM_BENCH_EMBREE)
     list(APPEND rays_bench_sources embree_tracer.cpp)
 endif()
 add_executable(rayfarm-bench-rays ${rays_bench_sources})
-target_link_libraries(rayfarm-bench-rays PRIVATE rayfarm::render CLI11::CLI11 Threads::Threads
-                      rayfarm::warnings)
+# tinyobjloader reads the bunny; it came through rayfarm::scene while render linked scene.
+target_link_libraries(rayfarm-bench-rays PRIVATE rayfarm::render tinyobjloader::tinyobjloader
+                      CLI11::CLI11 Threads::Threads rayfarm::warnings)
 # CLI11 2.3 trips -Wnull-dereference inside libstdc++ when its split() is inlined here; a
 # source property comes after the warning list on the command line, so it wins.
 set_source_files_properties(rays_bench.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)

@@ -9,7 +9,7 @@
 
 #include "common/image/image.h"
 #include "common/render/local_renderer.h"
-#include "common/render/world.h"
+#include "common/scene/build_world.h"
 #include "common/scene/load_scene.h"
 #include "common/util/stopwatch.h"
 #include "cli/cli_progress.h"
@@ -128,7 +128,7 @@ int RunRender(const RenderFlags& flags) {
         return 2;
     }
     const render::RenderSettings settings = MergeSettings(flags, *loaded);
-    Expected<render::World> world = render::BuildWorld(*loaded, files);
+    Expected<render::World> world = scene::BuildWorld(*loaded, files);
     if (!world) {
         std::fprintf(stderr, "rayfarm: error: %s\n", world.status().message().c_str());
         return 2;

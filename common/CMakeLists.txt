@@ -1,7 +1,7 @@
 add_subdirectory(util)
 add_subdirectory(geometry)
 add_subdirectory(image)
-add_subdirectory(scene)
 add_subdirectory(render)
+add_subdirectory(scene)
 add_subdirectory(net)
 add_subdirectory(farm)

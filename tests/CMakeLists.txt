@@ -13,7 +13,7 @@ endif()
 # overwritten; same target, sources, libraries and label as before.
 file(GLOB stability_test_sources CONFIGURE_DEPENDS stability/*_test.cpp)
 if(stability_test_sources)
-    rayfarm_add_test(stability_test SOURCES ${stability_test_sources} LIBS rayfarm::render
+    rayfarm_add_test(stability_test SOURCES ${stability_test_sources} LIBS rayfarm::scene
                      LABELS "stability")
 endif()
 

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "common/scene/file_source.h"
+#include "common/scene/build_world.h"
 #include "common/scene/load_scene.h"
 #include "common/util/check.h"
 #include "common/util/stopwatch.h"
@@ -31,7 +32,7 @@ render::World LoadWorld(const std::string& path) {
     Expected<scene::Scene> scene = scene::LoadScene(path, scene::FormatFromPath(path), files);
     if (!scene.ok()) std::fprintf(stderr, "%s\n", scene.status().message().c_str());
     RAYFARM_CHECK(scene.ok());
-    Expected<render::World> world = render::BuildWorld(*scene, files);
+    Expected<render::World> world = scene::BuildWorld(*scene, files);
     if (!world.ok()) std::fprintf(stderr, "%s\n", world.status().message().c_str());
     RAYFARM_CHECK(world.ok());
     return std::move(*world);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/render/world.h"
+#include "common/scene/build_world.h"
 #include "common/scene/load_scene.h"
 #include "common/util/stopwatch.h"
 #include "trade/budget.h"
@@ -44,7 +45,7 @@ std::optional<LoadedScene> LoadStudyScene(const std::string& path) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return std::nullopt;
     }
-    Expected<render::World> world = render::BuildWorld(*loaded, files);
+    Expected<render::World> world = scene::BuildWorld(*loaded, files);
     if (!world) {
         Fail(StudyEnd::kBadInput, world.status().message());
         return std::nullopt;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/scene/file_source.h"
+#include "common/scene/build_world.h"
 #include "common/scene/load_scene.h"
 #include "common/util/stopwatch.h"
 
@@ -24,7 +25,7 @@ void CachedBundle::BuildWorld() {
         error_ = scene.status().message();
         return;
     }
-    Expected<render::World> world = render::BuildWorld(*scene, files);
+    Expected<render::World> world = scene::BuildWorld(*scene, files);
     if (!world.ok()) {
         error_ = world.status().message();
         return;

@@ -4,9 +4,10 @@
 
 namespace rayfarm::render {
 
-Camera::Camera(const scene::Camera& description, int width, int height) {
-    // Orthonormalise in double precision: the description may be far from the origin.
-    Vec3d forward = glm::normalize(description.lookAt - description.eye);
+Camera::Camera(const CameraDescription& description, int width, int height) {
+    // Orthonormalise in double precision. The eye is the origin, so lookAt is the view
+    // direction itself.
+    Vec3d forward = glm::normalize(description.lookAt);
     Vec3d right = glm::normalize(glm::cross(forward, description.up));
     Vec3d up = glm::cross(right, forward);
     forward_ = Vec3(forward);

@@ -1,11 +1,10 @@
-// Image textures: decoded once at scene build time, then looked up per shading point.
+// Image textures: decoded once when the world is built, then looked up per shading point.
 #include "common/render/texture.h"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
-#include "common/image/image.h"
 #include "common/util/check.h"
 
 namespace rayfarm::render {
@@ -40,9 +39,9 @@ struct Span {
     float t;
 };
 
-Span SpanFor(float coordinate, int size, scene::TextureWrap wrap) {
+Span SpanFor(float coordinate, int size, TextureWrap wrap) {
     float unit;
-    if (wrap == scene::TextureWrap::kRepeat) {
+    if (wrap == TextureWrap::kRepeat) {
         unit = Wrap01(coordinate);
     } else {
         // NaN fails both comparisons of clamp; make it 0 first. Infinities clamp to an edge.
@@ -55,7 +54,7 @@ Span SpanFor(float coordinate, int size, scene::TextureWrap wrap) {
     span.t = x - x0;
     // x lies in [-0.5, size - 0.5]; the clamp guards against rounding at the ends.
     const int i = std::clamp(static_cast<int>(x0), -1, size - 1);
-    if (wrap == scene::TextureWrap::kRepeat) {
+    if (wrap == TextureWrap::kRepeat) {
         span.i0 = i < 0 ? size - 1 : i;
         span.i1 = i + 1 >= size ? 0 : i + 1;
     } else {
@@ -71,13 +70,6 @@ Color Lerp(const Color& a, const Color& b, float t) { return a + t * (b - a); }
 
 }  // namespace
 
-Expected<Texture> Texture::Decode(const std::string& bytes, const std::string& name) {
-    Expected<image::Image> decoded = image::DecodeImage(bytes, name);
-    if (!decoded) return decoded.status();
-    image::Image& img = *decoded;
-    return FromTexels(img.width, img.height, std::move(img.pixels));
-}
-
 Texture Texture::FromTexels(int width, int height, util::LargeVector<Color> texels) {
     RAYFARM_CHECK(width > 0 && height > 0);
     RAYFARM_CHECK(texels.size() == size_t(width) * size_t(height));
@@ -89,7 +81,7 @@ Texture Texture::FromTexels(int width, int height, util::LargeVector<Color> texe
     return texture;
 }
 
-Color Texture::Lookup(Vec2 uv, scene::TextureWrap wrap) const {
+Color Texture::Lookup(Vec2 uv, TextureWrap wrap) const {
     if (texels_.empty()) return Color(0.0f);  // a default-constructed texture is black
     const Span s = SpanFor(uv.x, width_, wrap);
     const Span r = SpanFor(uv.y, height_, wrap);  // v = 0 is the top row, row 0 in memory

@@ -1,23 +1,13 @@
 #include "common/render/texture.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
-#include <string>
 #include <vector>
-
-#include "common/image/image.h"
-#include "common/image/srgb.h"
 
 namespace rayfarm::render {
 namespace {
-
-using scene::TextureWrap;
-namespace fs = std::filesystem;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
@@ -165,50 +155,6 @@ TEST(TextureTest, NonFiniteTexelsBecomeBlack) {
         Texture::FromTexels(2, 1, {Color(kNan, 0.5f, kInf), Color(0.25f, -kInf, 1.0f)});
     EXPECT_EQ(texture.Lookup(Vec2(0.25f, 0.5f), TextureWrap::kClamp), Color(0.0f, 0.5f, 0.0f));
     EXPECT_EQ(texture.Lookup(Vec2(0.75f, 0.5f), TextureWrap::kClamp), Color(0.25f, 0.0f, 1.0f));
-}
-
-TEST(TextureTest, DecodesAnEightBitPngToLinearValues) {
-    const fs::path dir =
-        fs::temp_directory_path() / ("rayfarm_texture_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
-    const std::string path = (dir / "texture.png").string();
-
-    // Values on the 8-bit sRGB grid survive exactly; the file holds the encoded codes.
-    image::Image source;
-    source.width = 4;
-    source.height = 2;
-    for (int k = 0; k < 8; ++k) {
-        source.pixels.emplace_back(image::SrgbToLinear(float(k * 30) / 255.0f),
-                                   image::SrgbToLinear(float(255 - k * 30) / 255.0f),
-                                   image::SrgbToLinear(188.0f / 255.0f));
-    }
-    ASSERT_TRUE(image::WriteImage(path, source, {}).ok());
-    std::ifstream file(path, std::ios::binary | std::ios::ate);
-    std::string bytes(static_cast<size_t>(file.tellg()), '\0');
-    file.seekg(0);
-    file.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    file.close();
-    std::error_code ignored;
-    fs::remove_all(dir, ignored);
-
-    Expected<Texture> texture = Texture::Decode(bytes, "textures/texture.png");
-    ASSERT_TRUE(texture.ok()) << texture.status().message();
-    ASSERT_EQ(texture->width(), 4);
-    ASSERT_EQ(texture->height(), 2);
-    for (int j = 0; j < 2; ++j) {
-        for (int i = 0; i < 4; ++i) {
-            EXPECT_EQ(texture->Lookup(CentreOf(i, j), TextureWrap::kClamp),
-                      source.pixels[size_t(j * 4 + i)]);
-        }
-    }
-    // Code 188 (0.737 encoded) is linear 0.503: linearised, not the raw code over 255.
-    EXPECT_NEAR(texture->Lookup(CentreOf(0, 0), TextureWrap::kClamp).b, 0.5029f, 1e-4f);
-}
-
-TEST(TextureTest, DecodeErrorsNameTheTexture) {
-    Expected<Texture> texture = Texture::Decode("definitely not a png", "textures/broken.png");
-    ASSERT_FALSE(texture.ok());
-    EXPECT_NE(texture.status().message().find("textures/broken.png"), std::string::npos);
 }
 
 }  // namespace

@@ -5,9 +5,6 @@
 #include "common/render/camera.h"
 #include "common/render/geometry.h"
 #include "common/render/texture.h"
-#include "common/scene/file_source.h"
-#include "common/scene/scene.h"
-#include "common/util/status.h"
 
 namespace rayfarm::render {
 
@@ -23,7 +20,7 @@ struct MaterialData {
     float translucency = 0;
     bool twoSided = true;
     int texture = -1;  // index into World::textures
-    scene::TextureWrap wrap = scene::TextureWrap::kRepeat;
+    TextureWrap wrap = TextureWrap::kRepeat;
     Vec2 textureScale{1, 1};
     Vec2 textureOffset{0, 0};
 
@@ -40,6 +37,8 @@ struct LightData {
 // A scene made ready to trace: single precision, in *render space*, where the camera's eye is
 // the origin. Moving the origin to the eye (in double precision, once) keeps float precision
 // where the image needs it, so a scene far from the world origin renders like one near it.
+// The tracer knows no file format: the scene library builds a World from a parsed scene
+// (scene/build_world.h), the arrow running scene -> render, never back.
 struct World {
     Geometry geometry;  // everything; its Occluded sees opaque surfaces only
     // The primitives whose material lets light through, again: shadow rays that no opaque
@@ -50,17 +49,13 @@ struct World {
     std::vector<LightData> lights;
     Color background{0.0f};
     Color ambient{0.0f};
-    scene::Camera camera;  // in render space: eye at the origin
+    CameraDescription camera;  // in render space: eye at the origin
     Vec3d renderFromWorldOffset{0.0};  // world position of the render-space origin
 
     World() = default;
     World(World&&) = default;
     World& operator=(World&&) = default;
 };
-
-// Builds the world: decodes textures through `files`, converts to render space, builds the
-// BVH. Errors name the asset that failed.
-Expected<World> BuildWorld(const scene::Scene& scene, scene::FileSource& files);
 
 // The geometry's figures with the see-through tree's memory and build time added in.
 GeometryStats WorldGeometryStats(const World& world);

@@ -10,7 +10,7 @@
 namespace rayfarm::scene {
 
 // A scene as its file describes it, in double precision and world space: what the SDL and NFF
-// parsers produce and what render::BuildWorld turns into something to trace. Every field here
+// parsers produce and what BuildWorld (build_world.h) turns into something to trace. Every field here
 // has been validated by the parser (finite, in range, references resolved).
 // Every member has a default: GLM's default constructor leaves a vector uninitialised.
 

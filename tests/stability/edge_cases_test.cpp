@@ -529,7 +529,7 @@ TEST(TextureTest, OnePixelTextureAndUvFarOutside) {
     const render::Texture one = render::Texture::FromTexels(1, 1, {Color(0.25f, 0.5f, 0.75f)});
     const render::Texture two = render::Texture::FromTexels(
         2, 2, {Color(0.1f), Color(0.9f), Color(0.4f), Color(0.6f)});
-    for (const scene::TextureWrap wrap : {scene::TextureWrap::kRepeat, scene::TextureWrap::kClamp}) {
+    for (const render::TextureWrap wrap : {render::TextureWrap::kRepeat, render::TextureWrap::kClamp}) {
         for (const float u : {0.0f, 0.5f, 1.0f, -0.25f, 3.7e7f, -1e9f, 1e30f, -3e38f}) {
             for (const float v : {0.0f, 0.999f, 1e9f, -5e20f}) {
                 EXPECT_EQ(one.Lookup(Vec2(u, v), wrap), Color(0.25f, 0.5f, 0.75f)) << u << " " << v;

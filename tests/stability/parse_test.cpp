@@ -8,7 +8,7 @@
 #include <ostream>
 #include <string>
 
-#include "common/render/world.h"
+#include "common/scene/build_world.h"
 #include "common/scene/nff_parser.h"
 #include "common/scene/sdl_parser.h"
 
@@ -75,7 +75,7 @@ TEST(ParseTest, LargestAcceptedValuesBuildAFiniteWorld) {
         "light { center 1e30 1e30 1e30  intensity 1e30 }\n",
         "big.sdl", files);
     ASSERT_TRUE(parsed.ok()) << parsed.status().message();
-    Expected<render::World> world = render::BuildWorld(*parsed, files);
+    Expected<render::World> world = scene::BuildWorld(*parsed, files);
     ASSERT_TRUE(world.ok()) << world.status().message();
     for (const render::LightData& l : world->lights) {
         EXPECT_TRUE(std::isfinite(l.center.x) && std::isfinite(l.intensity.x));
@@ -90,7 +90,7 @@ TEST(ParseTest, OverflowRelativeToTheCameraIsRefused) {
         "camera { eye 0 0 -3e38  look_at 0 0 0 }\nsphere { center 0 0 3e38  radius 1 }\n",
         "far.sdl", files);
     ASSERT_TRUE(parsed.ok()) << parsed.status().message();
-    Expected<render::World> world = render::BuildWorld(*parsed, files);
+    Expected<render::World> world = scene::BuildWorld(*parsed, files);
     ASSERT_FALSE(world.ok());
     EXPECT_EQ(world.status().message(),
               "sphere 1: its position relative to the camera overflows single precision");

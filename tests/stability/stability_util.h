@@ -10,7 +10,7 @@
 
 #include "common/image/compare.h"
 #include "common/render/local_renderer.h"
-#include "common/render/world.h"
+#include "common/scene/build_world.h"
 #include "common/scene/scene.h"
 
 namespace rayfarm::stability {
@@ -59,7 +59,7 @@ inline scene::Mesh Quad(const Vec3d& corner, const Vec3d& a, const Vec3d& b, uin
 
 inline render::World Build(const scene::Scene& s) {
     scene::MemoryFileSource files({});
-    Expected<render::World> world = render::BuildWorld(s, files);
+    Expected<render::World> world = scene::BuildWorld(s, files);
     RAYFARM_CHECK(world.ok());
     return std::move(*world);
 }

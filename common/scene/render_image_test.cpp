@@ -1,5 +1,7 @@
 // Whole-image checks of the tracer against analytic answers and the properties that define
-// it: determinism across threads and tiles, penumbrae, lighter shadows, finite pixels.
+// it: determinism across threads and tiles, penumbrae, lighter shadows, finite pixels. Here,
+// beside BuildWorld, because each world is built from a scene description (and BuildWorld's
+// split of see-through primitives into their own tree is part of what is checked).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,10 +10,17 @@
 #include <vector>
 
 #include "common/render/local_renderer.h"
-#include "common/render/world.h"
+#include "common/scene/build_world.h"
 
-namespace rayfarm::render {
+namespace rayfarm::scene {
 namespace {
+
+using render::GeometryStats;
+using render::RayCounts;
+using render::RenderLocal;
+using render::RenderOutput;
+using render::RenderSettings;
+using render::World;
 
 scene::Material Diffuse(double kd, double ka = 0.0) {
     scene::Material m;
@@ -58,9 +67,11 @@ scene::Scene TopDown() {
     return s;
 }
 
-// Where the ray through a pixel centre meets the floor, by the same camera model.
-Vec3 FloorPointAtPixelCentre(const scene::Scene& s, int px, int py, int w, int h) {
-    Camera camera(s.camera, w, h);
+// Where the ray through a pixel centre meets the floor, by the same camera model (the
+// world's, in render space; the eye is `s`'s).
+Vec3 FloorPointAtPixelCentre(const World& world, const scene::Scene& s, int px, int py, int w,
+                             int h) {
+    render::Camera camera(world.camera, w, h);
     Ray ray = camera.GenerateRay(px + 0.5f, py + 0.5f);
     Vec3 origin = Vec3(s.camera.eye);
     float t = -origin.y / ray.direction.y;
@@ -81,7 +92,7 @@ TEST(RenderImage, DiffusePlaneUnderPointLightMatchesLambert) {
     ExpectFinite(out.image);
     for (int py = 2; py < h; py += 5) {
         for (int px = 2; px < w; px += 5) {
-            Vec3 p = FloorPointAtPixelCentre(s, px, py, w, h);
+            Vec3 p = FloorPointAtPixelCentre(world, s, px, py, w, h);
             Vec3 l = glm::normalize(Vec3(light.center) - p);
             float expected = 0.8f * l.y;  // kd * Ip * cos(theta), normal (0, 1, 0)
             EXPECT_NEAR(out.image.at(px, py).x, expected, 0.01f * expected) << px << "," << py;
@@ -324,11 +335,11 @@ TEST(RenderImage, GeometryFiguresCountTheSeeThroughTree) {
     s.materials.push_back(glass);
     s.spheres.push_back({Vec3d(-1, 0.5, 0), 0.4, 0});
     const World opaque = Build(s);
-    EXPECT_EQ(WorldGeometryStats(opaque).seeThroughPrimitives, 0u);
-    EXPECT_EQ(WorldGeometryStats(opaque).bvhBytes, opaque.geometry.Stats().bvhBytes);
+    EXPECT_EQ(render::WorldGeometryStats(opaque).seeThroughPrimitives, 0u);
+    EXPECT_EQ(render::WorldGeometryStats(opaque).bvhBytes, opaque.geometry.Stats().bvhBytes);
     s.spheres.push_back({Vec3d(1, 0.5, 0), 0.4, 1});
     const World withGlass = Build(s);
-    const GeometryStats stats = WorldGeometryStats(withGlass);
+    const GeometryStats stats = render::WorldGeometryStats(withGlass);
     EXPECT_EQ(stats.seeThroughPrimitives, 1u);
     EXPECT_GT(stats.bvhBytes, withGlass.geometry.Stats().bvhBytes);
 }
@@ -349,4 +360,4 @@ TEST(RenderImage, DepthZeroIsBlackAndDepthLimitsHold) {
 }
 
 }  // namespace
-}  // namespace rayfarm::render
+}  // namespace rayfarm::scene
