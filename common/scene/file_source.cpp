@@ -25,6 +25,14 @@ Expected<std::string> DiskFileSource::Read(const std::string& resolved) {
     return content.str();
 }
 
+Expected<std::string> RecordingFileSource::Read(const std::string& resolved) {
+    auto it = recorded_.find(resolved);
+    if (it != recorded_.end()) return it->second;
+    Expected<std::string> bytes = DiskFileSource::Read(resolved);
+    if (bytes.ok()) recorded_.emplace(resolved, *bytes);
+    return bytes;
+}
+
 Expected<std::string> MemoryFileSource::Read(const std::string& resolved) {
     auto it = files_.find(resolved);
     if (it == files_.end()) return Status::Error(resolved + ": not in the scene bundle");

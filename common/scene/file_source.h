@@ -2,6 +2,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/util/status.h"
@@ -31,6 +32,22 @@ public:
 
 private:
     std::vector<std::string> filesRead_;
+};
+
+// Reads the local filesystem like DiskFileSource, but each file from disk once: it keeps the
+// bytes it served and answers a second read of a file from them (the parser checks a texture
+// that the world's builder reads again). What it recorded is exactly what was read, not a
+// second read of files that might have changed meanwhile, which makes it a farm's bundle.
+class RecordingFileSource : public DiskFileSource {
+public:
+    Expected<std::string> Read(const std::string& resolved) override;
+    // Every file read, by resolved name.
+    const std::map<std::string, std::string>& recorded() const { return recorded_; }
+    // Hands the recording over (a bundle's files), leaving this source empty.
+    std::map<std::string, std::string> TakeRecorded() { return std::move(recorded_); }
+
+private:
+    std::map<std::string, std::string> recorded_;
 };
 
 // Serves files from memory, keyed by resolved name (a farm worker's scene bundle).
