@@ -14,8 +14,7 @@
 #include <thread>
 
 #include "common/scene/file_source.h"
-#include "common/scene/build_world.h"
-#include "common/scene/load_scene.h"
+#include "common/scene/load_world.h"
 #include "common/util/check.h"
 #include "common/util/stopwatch.h"
 
@@ -29,13 +28,11 @@ std::string ScenePath() {
 
 render::World LoadWorld(const std::string& path) {
     scene::DiskFileSource files;
-    Expected<scene::Scene> scene = scene::LoadScene(path, scene::FormatFromPath(path), files);
-    if (!scene.ok()) std::fprintf(stderr, "%s\n", scene.status().message().c_str());
-    RAYFARM_CHECK(scene.ok());
-    Expected<render::World> world = scene::BuildWorld(*scene, files);
-    if (!world.ok()) std::fprintf(stderr, "%s\n", world.status().message().c_str());
-    RAYFARM_CHECK(world.ok());
-    return std::move(*world);
+    Expected<scene::LoadedWorld> loaded =
+        scene::LoadWorld(path, scene::FormatFromPath(path), files);
+    if (!loaded.ok()) std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
+    RAYFARM_CHECK(loaded.ok());
+    return std::move(loaded->world);
 }
 
 render::RenderSettings SmallSettings(int tileSize) {

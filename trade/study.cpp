@@ -9,8 +9,7 @@
 #include <vector>
 
 #include "common/render/world.h"
-#include "common/scene/build_world.h"
-#include "common/scene/load_scene.h"
+#include "common/scene/load_world.h"
 #include "common/util/stopwatch.h"
 #include "trade/budget.h"
 #include "trade/measurement.h"
@@ -39,18 +38,14 @@ struct LoadedScene {
 // The scene loaded, or nothing after printing why.
 std::optional<LoadedScene> LoadStudyScene(const std::string& path) {
     scene::DiskFileSource files;
-    Expected<scene::Scene> loaded = scene::LoadScene(path, scene::FormatFromPath(path), files);
+    Expected<scene::LoadedWorld> loaded =
+        scene::LoadWorld(path, scene::FormatFromPath(path), files);
     if (!loaded) {
-        // A scene's error already begins with its file, line and column and says "error".
+        // A scene's error begins with its file (and line and column) and says "error".
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return std::nullopt;
     }
-    Expected<render::World> world = scene::BuildWorld(*loaded, files);
-    if (!world) {
-        Fail(StudyEnd::kBadInput, world.status().message());
-        return std::nullopt;
-    }
-    return LoadedScene{std::move(*world), files.filesRead()};
+    return LoadedScene{std::move(loaded->world), files.filesRead()};
 }
 
 // The settings every setting of the sweep starts from: the image's size and the seed.

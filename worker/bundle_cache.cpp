@@ -3,8 +3,7 @@
 #include <algorithm>
 
 #include "common/scene/file_source.h"
-#include "common/scene/build_world.h"
-#include "common/scene/load_scene.h"
+#include "common/scene/load_world.h"
 #include "common/util/stopwatch.h"
 
 namespace rayfarm::worker {
@@ -20,17 +19,13 @@ std::optional<double> CachedBundle::BuildWorldOnce() {
 
 void CachedBundle::BuildWorld() {
     scene::MemoryFileSource files(bundle_.files);
-    Expected<scene::Scene> scene = scene::LoadScene(bundle_.mainFile, bundle_.format, files);
-    if (!scene.ok()) {
-        error_ = scene.status().message();
+    Expected<scene::LoadedWorld> loaded =
+        scene::LoadWorld(bundle_.mainFile, bundle_.format, files);
+    if (!loaded.ok()) {
+        error_ = loaded.status().message();
         return;
     }
-    Expected<render::World> world = scene::BuildWorld(*scene, files);
-    if (!world.ok()) {
-        error_ = world.status().message();
-        return;
-    }
-    world_ = std::make_unique<render::World>(std::move(*world));
+    world_ = std::make_unique<render::World>(std::move(loaded->world));
 }
 
 BundleCache::BundleCache(size_t capacity) : capacity_(std::max<size_t>(1, capacity)) {}
