@@ -31,13 +31,23 @@ nlohmann::json ToJson(const RenderReport& r) {
                  {"refraction", r.rays.refraction},
                  {"total", r.rays.total()}};
     j["mrays_per_second"] = MraysPerSecond(r);
-    j["geometry"] = {{"primitives", r.geometry.primitives},
-                     {"planes", r.geometry.planes},
-                     {"bvh_nodes", r.geometry.bvhNodes},
-                     {"bvh_bytes", r.geometry.bvhBytes},
-                     {"bvh_build_seconds", r.geometry.buildSeconds},
-                     {"traversal_simd", r.geometry.traversalSimd},
-                     {"see_through_primitives", r.geometry.seeThroughPrimitives}};
+    if (r.geometry) {
+        const render::GeometryStats& g = *r.geometry;
+        j["geometry"] = {{"primitives", g.primitives},
+                         {"planes", g.planes},
+                         {"bvh_nodes", g.bvhNodes},
+                         {"bvh_bytes", g.bvhBytes},
+                         {"bvh_build_seconds", g.buildSeconds},
+                         {"traversal_simd", g.traversalSimd},
+                         {"see_through_primitives", g.seeThroughPrimitives}};
+    }
+    if (r.sceneCounts) {
+        const scene::SceneCounts& c = *r.sceneCounts;
+        j["scene_counts"] = {{"spheres", c.spheres},     {"triangles", c.triangles},
+                             {"cones", c.cones},         {"planes", c.planes},
+                             {"lights", c.lights},       {"materials", c.materials},
+                             {"textures", c.textures}};
+    }
     if (!r.farm.is_null()) j["farm"] = r.farm;
     return j;
 }
@@ -49,8 +59,18 @@ std::string FormatSummary(const RenderReport& r) {
                   r.output.c_str(), r.settings.width, r.settings.height, r.settings.samplesPerAxis,
                   r.settings.samplesPerAxis, r.tiles, r.threads, r.threads == 1 ? "" : "s");
     out << line;
-    std::snprintf(line, sizeof line, "time: %.3f s rendering, %.3f s setup (BVH of %zu primitives: %.3f s)\n",
-                  r.seconds, r.setupSeconds, r.geometry.primitives, r.geometry.buildSeconds);
+    if (r.geometry) {
+        std::snprintf(line, sizeof line,
+                      "time: %.3f s rendering, %.3f s setup (BVH of %zu primitives: %.3f s)\n",
+                      r.seconds, r.setupSeconds, r.geometry->primitives, r.geometry->buildSeconds);
+    } else {
+        // The coordinator parsed the scene and shipped it; each worker built its own BVH.
+        const size_t primitives = r.sceneCounts ? r.sceneCounts->bounded() : 0;
+        std::snprintf(line, sizeof line,
+                      "time: %.3f s rendering, %.3f s setup (scene of %zu primitives read once; "
+                      "the workers build the BVH)\n",
+                      r.seconds, r.setupSeconds, primitives);
+    }
     out << line;
     std::snprintf(line, sizeof line,
                   "rays: %llu camera, %llu shadow, %llu reflection, %llu refraction; "

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -7,6 +8,7 @@
 #include "common/render/geometry.h"
 #include "common/render/settings.h"
 #include "common/render/tile.h"
+#include "common/scene/scene_counts.h"
 
 namespace rayfarm::cli {
 
@@ -18,9 +20,12 @@ struct RenderReport {
     int threads = 0;
     int tiles = 0;
     double seconds = 0;        // rendering only
-    double setupSeconds = 0;   // parsing, textures, BVH
+    double setupSeconds = 0;   // parsing, and here textures and BVH too
     render::RayCounts rays;
-    render::GeometryStats geometry;
+    // A render in this process: the world it built. A farm render builds no world here (the
+    // workers do): it counts the scene it parsed instead.
+    std::optional<render::GeometryStats> geometry;
+    std::optional<scene::SceneCounts> sceneCounts;
     nlohmann::json farm;       // null for a single-process render
 };
 

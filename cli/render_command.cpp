@@ -9,8 +9,9 @@
 
 #include "common/image/image.h"
 #include "common/render/local_renderer.h"
-#include "common/scene/build_world.h"
+#include "common/render/world.h"
 #include "common/scene/load_scene.h"
+#include "common/scene/load_world.h"
 #include "common/util/stopwatch.h"
 #include "cli/cli_progress.h"
 #include "cli/cli_stats.h"
@@ -66,13 +67,13 @@ Status CheckOutputPath(const std::string& path) {
     return Status::Ok();
 }
 
-render::RenderSettings MergeSettings(const RenderFlags& f, const scene::Scene& scene) {
+render::RenderSettings MergeSettings(const RenderFlags& f, const scene::ImageSettings& image) {
     render::RenderSettings s;
-    s.width = f.width.value_or(scene.image.width.value_or(640));
-    s.height = f.height.value_or(scene.image.height.value_or(480));
-    s.samplesPerAxis = f.spp.value_or(scene.image.samples.value_or(4));
-    s.maxDepth = f.maxDepth.value_or(scene.image.maxDepth.value_or(8));
-    s.lightSamples = f.lightSamples.value_or(scene.image.lightSamples.value_or(1));
+    s.width = f.width.value_or(image.width.value_or(640));
+    s.height = f.height.value_or(image.height.value_or(480));
+    s.samplesPerAxis = f.spp.value_or(image.samples.value_or(4));
+    s.maxDepth = f.maxDepth.value_or(image.maxDepth.value_or(8));
+    s.lightSamples = f.lightSamples.value_or(image.lightSamples.value_or(1));
     s.seed = f.seed;
     s.tileSize = f.tile;
     s.filter = f.filter == "box" ? render::FilterKind::kBox : render::FilterKind::kGaussian;
@@ -112,6 +113,72 @@ nlohmann::json FarmJson(const coordinator::FarmOutput& out) {
     return farm;
 }
 
+// A render in this process: the world is loaded once (LoadWorld) and rendered on every core.
+// Fills the settings, the image and the report; returns an exit code, 0 on success.
+int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
+               const util::Stopwatch& setupClock, render::RenderSettings& settings,
+               image::Image& image, RenderReport& report) {
+    scene::DiskFileSource files;
+    Expected<scene::LoadedWorld> loaded = scene::LoadWorld(flags.scene, format, files);
+    if (!loaded) {
+        std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
+        return 2;
+    }
+    settings = MergeSettings(flags, loaded->image);
+    report.geometry = render::WorldGeometryStats(loaded->world);
+    report.setupSeconds = setupClock.Seconds();
+    const int threads =
+        flags.threads > 0 ? flags.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    ProgressReporter progress(!flags.quiet);
+    render::RenderOutput out =
+        render::RenderLocal(loaded->world, settings, threads,
+                            [&](int done, int total) { progress.Update(done, total); });
+    progress.Finish();
+    image = std::move(out.image);
+    report.rays = out.rays;
+    report.seconds = out.seconds;
+    report.tiles = out.tiles;
+    report.threads = out.threads;
+    return 0;
+}
+
+// A render on the farm: the scene is read and parsed once, its bytes become the bundle, and
+// this process builds no world and no BVH (the workers do), so the report counts the scene.
+int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
+                    const util::Stopwatch& setupClock, render::RenderSettings& settings,
+                    image::Image& image, RenderReport& report) {
+    Expected<farm::FarmScene> read = farm::ReadFarmScene(flags.scene, format);
+    if (!read) {
+        std::fprintf(stderr, "%s\n", read.status().message().c_str());
+        return 2;
+    }
+    settings = MergeSettings(flags, read->image);
+    report.sceneCounts = read->counts;
+    report.setupSeconds = setupClock.Seconds();
+    coordinator::FarmOptions options;
+    options.localWorkers = flags.workers.value_or(0);
+    options.threadsPerWorker = flags.workerThreads;
+    options.listen = flags.listen;
+    options.workerTimeoutSeconds = flags.workerTimeout;
+    options.previewPath = flags.preview;
+    options.tileTimeoutSeconds = flags.tileTimeout;
+    options.speculate = !flags.noBackups;
+    options.progressBar = !flags.quiet;
+    Expected<coordinator::FarmOutput> out =
+        coordinator::RenderOnFarm(read->bundle, settings, options);
+    if (!out) {
+        std::fprintf(stderr, "rayfarm: error: %s\n", out.status().message().c_str());
+        return 1;
+    }
+    image = std::move(out->image);
+    report.rays = out->rays;
+    report.seconds = out->seconds;
+    report.tiles = out->tiles;
+    report.threads = options.localWorkers * options.threadsPerWorker;
+    report.farm = FarmJson(*out);
+    return 0;
+}
+
 int RunRender(const RenderFlags& flags) {
     util::Stopwatch setupClock;
     if (Status s = CheckOutputPath(flags.output); !s.ok()) {
@@ -121,66 +188,17 @@ int RunRender(const RenderFlags& flags) {
     scene::SceneFormat format = scene::FormatFromPath(flags.scene);
     if (!flags.format.empty()) format = *scene::ParseFormatName(flags.format);
 
-    scene::DiskFileSource files;
-    Expected<scene::Scene> loaded = scene::LoadScene(flags.scene, format, files);
-    if (!loaded) {
-        std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
-        return 2;
-    }
-    const render::RenderSettings settings = MergeSettings(flags, *loaded);
-    Expected<render::World> world = scene::BuildWorld(*loaded, files);
-    if (!world) {
-        std::fprintf(stderr, "rayfarm: error: %s\n", world.status().message().c_str());
-        return 2;
-    }
-
+    render::RenderSettings settings;
+    image::Image image;
     RenderReport report;
     report.scene = flags.scene;
     report.output = flags.output;
-    report.settings = settings;
-    report.geometry = render::WorldGeometryStats(*world);
-    report.setupSeconds = setupClock.Seconds();
-    image::Image image;
     const bool onFarm = flags.workers.has_value() || !flags.listen.empty();
-    if (onFarm) {
-        Expected<farm::SceneBundle> bundle = farm::BundleFromDisk(flags.scene, format);
-        if (!bundle) {
-            std::fprintf(stderr, "rayfarm: error: %s\n", bundle.status().message().c_str());
-            return 2;
-        }
-        coordinator::FarmOptions options;
-        options.localWorkers = flags.workers.value_or(0);
-        options.threadsPerWorker = flags.workerThreads;
-        options.listen = flags.listen;
-        options.workerTimeoutSeconds = flags.workerTimeout;
-        options.previewPath = flags.preview;
-        options.tileTimeoutSeconds = flags.tileTimeout;
-        options.speculate = !flags.noBackups;
-        options.progressBar = !flags.quiet;
-        Expected<coordinator::FarmOutput> out = coordinator::RenderOnFarm(*bundle, settings, options);
-        if (!out) {
-            std::fprintf(stderr, "rayfarm: error: %s\n", out.status().message().c_str());
-            return 1;
-        }
-        image = std::move(out->image);
-        report.rays = out->rays;
-        report.seconds = out->seconds;
-        report.tiles = out->tiles;
-        report.threads = options.localWorkers * options.threadsPerWorker;
-        report.farm = FarmJson(*out);
-    } else {
-        const int threads =
-            flags.threads > 0 ? flags.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-        ProgressReporter progress(!flags.quiet);
-        render::RenderOutput out = render::RenderLocal(
-            *world, settings, threads, [&](int done, int total) { progress.Update(done, total); });
-        progress.Finish();
-        image = std::move(out.image);
-        report.rays = out.rays;
-        report.seconds = out.seconds;
-        report.tiles = out.tiles;
-        report.threads = out.threads;
-    }
+    const int rendered =
+        onFarm ? RenderOnTheFarm(flags, format, setupClock, settings, image, report)
+               : RenderHere(flags, format, setupClock, settings, image, report);
+    if (rendered != 0) return rendered;
+    report.settings = settings;
 
     image::WriteOptions write;
     write.transfer = flags.transfer == "linear" ? image::Transfer::kLinear : image::Transfer::kSrgb;

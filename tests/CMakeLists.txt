@@ -21,7 +21,7 @@ endif()
 rayfarm_add_test(cli_test SOURCES cli/cli_test.cpp cli/keygen_test.cpp
                  LIBS rayfarm::image rayfarm::render nlohmann_json::nlohmann_json cppzmq
                  LABELS "cli")
-add_dependencies(cli_test rayfarm)
+add_dependencies(cli_test rayfarm rayfarm-worker)
 
 # The one package list against a bare Debian 12: every command make demo and make test run is
 # in a base image or installed by deploy/install-deps.sh (a base image has no make).

@@ -1,29 +1,12 @@
 #include "common/farm/bundle.h"
 
 #include <cstdio>
+#include <utility>
 
 #include "common/net/hash.h"
 #include "common/scene/file_source.h"
 
 namespace rayfarm::farm {
-namespace {
-
-// A DiskFileSource that keeps the bytes it served, so the bundle holds exactly what the
-// parser read (not a second read of files that might have changed meanwhile).
-class RecordingFileSource : public scene::DiskFileSource {
-public:
-    Expected<std::string> Read(const std::string& resolved) override {
-        Expected<std::string> bytes = DiskFileSource::Read(resolved);
-        if (bytes.ok()) files_[resolved] = *bytes;
-        return bytes;
-    }
-    std::map<std::string, std::string>& files() { return files_; }
-
-private:
-    std::map<std::string, std::string> files_;
-};
-
-}  // namespace
 
 std::string BundleHash(const SceneBundle& bundle) {
     net::Fnv1a64 hash;
@@ -38,25 +21,34 @@ std::string BundleHash(const SceneBundle& bundle) {
     return std::string(hex, 16);
 }
 
-Expected<SceneBundle> BundleFromDisk(const std::string& path, scene::SceneFormat format) {
-    RecordingFileSource files;
+Expected<FarmScene> ReadFarmScene(const std::string& path, scene::SceneFormat format) {
+    scene::RecordingFileSource files;
     Expected<scene::Scene> scene = scene::LoadScene(path, format, files);
     if (!scene.ok()) return scene.status();
-    // BuildWorld reads exactly the material textures (by their resolved path); reading them
-    // here records them without building a BVH the coordinator does not need.
+    // BuildWorld reads exactly the material textures (by their resolved path). The parser has
+    // read them already, so these reads come from the recording, not the disk; they make sure
+    // the bundle holds them without building a BVH the coordinator does not need.
     for (const scene::Material& m : scene->materials) {
         if (!m.texture) continue;
         Expected<std::string> bytes = files.Read(m.texture->path);
         if (!bytes.ok()) return bytes.status();
     }
-    SceneBundle bundle;
-    bundle.mainFile = files.Resolve("", path);
-    bundle.format = format;
-    bundle.files = std::move(files.files());
-    if (bundle.files.count(bundle.mainFile) == 0) {
+    FarmScene read;
+    read.bundle.mainFile = files.Resolve("", path);
+    read.bundle.format = format;
+    read.bundle.files = files.TakeRecorded();
+    if (read.bundle.files.count(read.bundle.mainFile) == 0) {
         return Status::Error(path + ": the parser did not read it through the file source");
     }
-    return bundle;
+    read.image = scene->image;
+    read.counts = scene::CountScene(*scene);
+    return read;
+}
+
+Expected<SceneBundle> BundleFromDisk(const std::string& path, scene::SceneFormat format) {
+    Expected<FarmScene> read = ReadFarmScene(path, format);
+    if (!read.ok()) return read.status();
+    return std::move(read->bundle);
 }
 
 }  // namespace rayfarm::farm

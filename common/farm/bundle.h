@@ -4,6 +4,8 @@
 #include <string>
 
 #include "common/scene/load_scene.h"
+#include "common/scene/scene.h"
+#include "common/scene/scene_counts.h"
 #include "common/util/status.h"
 
 namespace rayfarm::farm {
@@ -21,9 +23,21 @@ struct SceneBundle {
 // main file's name and every (name, bytes) pair in name order, each length-prefixed.
 std::string BundleHash(const SceneBundle& bundle);
 
-// Builds a bundle by loading the scene through a recording file source: the scene file, its
-// includes and meshes (read by the parser) and the texture of every material (what BuildWorld
-// reads). Errors are the parser's, or name the texture that cannot be read.
+// A scene read from disk once for a farm render: the bundle to ship, and what the coordinator
+// itself needs of the parsed scene, its image settings and its figures. The coordinator builds
+// no world and no BVH; its workers do.
+struct FarmScene {
+    SceneBundle bundle;
+    scene::ImageSettings image;  // the settings the file carries
+    scene::SceneCounts counts;
+};
+
+// Parses the scene once through a recording file source, which reads each file from disk
+// once: the bundle holds the scene file, its includes and meshes (read by the parser) and the
+// texture of every material (what BuildWorld reads). Errors are the parser's, or name the
+// texture that cannot be read.
+Expected<FarmScene> ReadFarmScene(const std::string& path, scene::SceneFormat format);
+// ReadFarmScene's bundle alone.
 Expected<SceneBundle> BundleFromDisk(const std::string& path, scene::SceneFormat format);
 
 }  // namespace rayfarm::farm

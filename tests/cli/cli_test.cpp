@@ -98,6 +98,28 @@ TEST_F(Cli, RendersAndReportsRaysAsJson) {
     EXPECT_NE(metadata->at("rayfarm:settings").find("32x24 spp=2x2"), std::string::npos);
 }
 
+// A farm render's coordinator parses the scene once and builds no BVH: its summary counts the
+// scene instead, and its image is the single-process image.
+TEST_F(Cli, FarmRenderCountsTheSceneAndMatchesThisProcess) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    CommandResult farm = Rayfarm("render " + scene + " -o " + Path("farm.exr") +
+                                 " --workers 1 --stats " + Path("farm.json"));
+    ASSERT_EQ(farm.exitCode, 0) << farm.err;
+    EXPECT_NE(farm.out.find("scene of 1 primitives read once; the workers build the BVH"),
+              std::string::npos)
+        << farm.out;
+    const nlohmann::json stats = nlohmann::json::parse(Slurp(Path("farm.json")));
+    EXPECT_FALSE(stats.contains("geometry"));
+    EXPECT_EQ(stats["scene_counts"]["spheres"], 1);
+    EXPECT_EQ(stats["scene_counts"]["planes"], 1);
+    EXPECT_EQ(stats["scene_counts"]["lights"], 1);
+    EXPECT_TRUE(stats.contains("farm"));
+    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("here.exr") + " -q").exitCode, 0);
+    CommandResult same = Rayfarm("compare " + Path("farm.exr") + " " + Path("here.exr"));
+    EXPECT_EQ(same.exitCode, 0) << same.out;
+    EXPECT_NE(same.out.find("identical"), std::string::npos);
+}
+
 TEST_F(Cli, FlagsOverrideTheScene) {
     const std::string scene = Write("small.sdl", kSmallScene);
     ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("a.exr") + " --width 20 --height 10 -q")
