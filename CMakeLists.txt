@@ -64,6 +64,18 @@ target_compile_options(rayfarm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 # inlines CLI11 string code.)
 add_library(rayfarm::warnings ALIAS rayfarm_warnings)
 
+# The dependency rule of docs/architecture.md, held by the build. Every target of ours links
+# rayfarm::warnings, so through it every one waits for the include check: an include that
+# breaks the rule fails the build before anything compiles, naming the file and the rule.
+# (The link half runs at the end of this file, once every target exists.)
+include(cmake/layering_rules.cmake)
+rayfarm_read_layering_rules(${CMAKE_SOURCE_DIR}/docs/architecture.md)
+add_custom_target(rayfarm_layering
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                          -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake
+                  COMMENT "Checking every include against docs/architecture.md" VERBATIM)
+add_dependencies(rayfarm_warnings rayfarm_layering)
+
 # A build id that farm peers compare: builds that differ can round differently.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE RAYFARM_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -117,3 +129,5 @@ add_subdirectory(bench)
 if(RAYFARM_FUZZ)
     add_subdirectory(tests/fuzz)
 endif()
+
+rayfarm_check_layering_links()

@@ -84,9 +84,10 @@ function(rayfarm_check_layering_links)
                     continue()
                 endif()
                 if(NOT linked IN_LIST RAYFARM_ROOM_MAY_${room})
+                    string(REPLACE ";" ", " may "${RAYFARM_ROOM_MAY_${room}}")
                     message(FATAL_ERROR "${target} (${room}) links ${link}: ${room} may not "
                                         "depend on ${linked} (docs/architecture.md: ${room} may "
-                                        "include ${RAYFARM_ROOM_MAY_${room}})")
+                                        "include ${may})")
                 endif()
             endforeach()
         endforeach()

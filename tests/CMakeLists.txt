@@ -37,3 +37,11 @@ add_test(NAME deploy_runtime_packages_cover_every_library
                  $<TARGET_FILE:rayfarm> $<TARGET_FILE:rayfarm-worker>
                  $<TARGET_FILE:rayfarm_image_oiio>)
 set_tests_properties(deploy_runtime_packages_cover_every_library PROPERTIES LABELS "deploy")
+
+# The layering check (cmake/check_layering.cmake) on a two-room tree whose render header
+# includes scene: it must fail, or the build's check would pass anything.
+add_test(NAME layering_check_fails_on_a_forbidden_include
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/layering/violation
+                 -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake)
+set_tests_properties(layering_check_fails_on_a_forbidden_include PROPERTIES
+                     PASS_REGULAR_EXPRESSION "render may not[ \n]+include[ \n]+scene" LABELS "layering")

@@ -1,0 +1,3 @@
+#pragma once
+// Breaks the rule on purpose: the check must fail on this include.
+#include "common/scene/scene.h"
