@@ -9,6 +9,7 @@
 #include "common/render/decision.h"
 #include "common/render/lobe.h"
 #include "common/render/optics.h"
+#include "common/render/ray_bounds.h"
 #include "common/render/ray_offset.h"
 
 namespace rayfarm::render {
@@ -114,7 +115,7 @@ Color Integrator::Transmittance(const Vec3& origin, const Vec3& direction, float
     }
 
     // Lighter shadows: each crossing of a see-through surface filters the light.
-    constexpr int kMaxCrossings = 64;
+    constexpr int kMaxCrossings = kMaxShadowCrossings;  // ray_bounds.h counts on it
     Color transmittance(1.0f);
     if (world_.seeThrough.SpheresOnly()) {
         // A sphere's crossings are its roots on this one segment, all found by one query and
