@@ -6,6 +6,7 @@
 #include <random>
 
 #include "common/farm/convert.h"
+#include "common/scene/load_scene.h"
 #include "common/util/log.h"
 #include "coordinator/farm_coordinator.h"
 
@@ -64,11 +65,23 @@ Status Coordinator::Start() {
     bundleHash_ = farm::BundleHash(bundle_);
     farm::ToProto(bundle_, bundleHash_, bundleMessage_.mutable_bundle());
     farm::ToProto(settings_, &settingsMessage_);
+    RAYFARM_RETURN_IF_ERROR(PrepareResultCheck());
     net::ConfigureSocket(router_);
     RAYFARM_RETURN_IF_ERROR(BindAndStartLocalWorkers());
     lastUsable_ = net::Clock::now();
     spdlog::info("farm: render {}: {} tiles of {} px, scene bundle {} ({} files)", Short(),
                  layout_.tileCount(), settings_.tileSize, bundleHash_, bundle_.files.size());
+    return Status::Ok();
+}
+
+Status Coordinator::PrepareResultCheck() {
+    scene::MemoryFileSource files(bundle_.files);
+    Expected<scene::Scene> scene = scene::LoadScene(bundle_.mainFile, bundle_.format, files);
+    if (!scene.ok()) {
+        return Status::Error("farm: the coordinator cannot load the scene from its bundle: " +
+                             scene.status().message());
+    }
+    resultCheck_.emplace(layout_, settings_, scene->lights.size());
     return Status::Ok();
 }
 
@@ -151,6 +164,7 @@ FarmOutput Coordinator::Output() {
     out.backupCopies = c.backupCopies;
     out.backupWins = c.backupWins;
     out.tilesTimedOut = c.tilesTimedOut;
+    out.resultsRejected = c.resultsRejected;
     out.warnings = warnings_;
     spdlog::info(
         "farm: render {}: {} tiles in {:.2f} s by {} workers; {:.1f} bytes/pixel on the wire",
@@ -270,7 +284,10 @@ Status Coordinator::CheckTimeout(net::Clock::time_point now) {
         lastUsable_ = now;
         return Status::Ok();
     }
-    const bool nobodyCanCome = options_.listen.empty() && local_.running() == 0;
+    // Without a listen endpoint only local workers can come: once every one still running
+    // has joined and been blocked, waiting cannot help.
+    const bool nobodyCanCome = options_.listen.empty() &&
+                               (local_.running() == 0 || int(workers_.size()) >= local_.running());
     if (!nobodyCanCome && net::SecondsBetween(lastUsable_, now) <= options_.workerTimeoutSeconds) {
         return Status::Ok();
     }
@@ -281,6 +298,8 @@ std::string Coordinator::NoWorkerMessage() const {
     std::string message = joinOrder_.empty() ? "no rayfarm-worker joined" : "no usable worker left";
     if (options_.listen.empty() && local_.running() == 0) {
         message += " (every local worker has exited and nothing listens for remote ones)";
+    } else if (options_.listen.empty() && !workers_.empty()) {
+        message += " (every local worker is blocked and nothing listens for remote ones)";
     } else {
         char seconds[32];
         std::snprintf(seconds, sizeof seconds, "%g", options_.workerTimeoutSeconds);
@@ -289,6 +308,7 @@ std::string Coordinator::NoWorkerMessage() const {
     message += "; " + std::to_string(assembler_.tilesDone()) + " of " +
                std::to_string(layout_.tileCount()) + " tiles done";
     for (const std::string& r : refusals_) message += "; refused: " + r;
+    for (const std::string& b : blockReasons_) message += "; blocked: " + b;
     for (const std::string& e : localExits_) message += "; " + e;
     if (!options_.listen.empty() && joinOrder_.empty() && refusals_.empty()) {
         message += "; start workers with: rayfarm-worker --connect tcp://THIS_HOST:PORT";

@@ -77,8 +77,10 @@ struct FarmOptions {
     double speculateMedianMultiple = 3;
     // A copy in flight this long is given up even though its worker heartbeats: counted as a
     // failure of the tile and of the worker (maxTileAttempts applies), its worker told to
-    // cancel, and the tile requeued unless its other copy still runs. 0 = no deadline, the
-    // default: a legitimately heavy tile (many samples, big tiles) can take minutes.
+    // cancel, and the tile requeued unless its other copy still runs. 0 = the default
+    // deadline, relative to the farm's own pace (tile_book.h, kDefaultDeadlineMedianMultiple):
+    // a peer that takes tiles and never answers loses them, while a legitimately heavy tile
+    // (many samples, big tiles), which can take minutes, still finishes.
     double tileTimeoutSeconds = 0;
 
     std::string previewPath;  // rewritten every few seconds when set (pending grey)
@@ -106,6 +108,7 @@ struct FarmOutput {
     int backupCopies = 0;               // speculative second copies dealt (FarmOptions::speculate)
     int backupWins = 0;                 // tiles whose backup copy finished first
     int tilesTimedOut = 0;              // copies given up at FarmOptions::tileTimeoutSeconds
+    int resultsRejected = 0;            // forged or broken results; each blocked its worker
     double busySeconds = 0;             // sum over workers: rendering thread-seconds
     std::vector<std::string> warnings;  // e.g. a worker of another build
 };

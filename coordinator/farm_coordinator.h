@@ -7,6 +7,7 @@
 #include <zmq.hpp>
 
 #include "common/farm/bundle.h"
+#include "common/farm/result_check.h"
 #include "common/farm/tile_key.h"
 #include "common/net/framing.h"
 #include "common/net/heartbeat.h"
@@ -24,6 +25,10 @@
 // what to deal, requeue, fence, back up, expire or block.
 
 namespace rayfarm::coordinator {
+
+// Workers that must say they cannot load the scene before the render fails on their word:
+// two independent ones, since any one peer may lie. (Or fewer, when no other can come.)
+inline constexpr int kBundleErrorAgreement = 2;
 
 // One connected worker, as the broker sees it: its connection and its statistics. Its
 // credit, tiles and failures are in the TileBook, under the same peer.
@@ -45,6 +50,9 @@ public:
 
 private:
     Status Start();
+    // What every result is checked against: the layout, the settings and the scene's lights,
+    // read from the bundle the workers get. A bundle that does not parse here fails the render.
+    Status PrepareResultCheck();
     Status BindAndStartLocalWorkers();
     Status Loop();
     // Answering messages (farm_messages.cpp).
@@ -55,6 +63,8 @@ private:
     void HandleBundleRequest(WorkerConnection& worker, const std::string& hash);
     Status HandleResult(WorkerConnection& worker, const proto::TileResult& result);
     Status HandleFailure(WorkerConnection& worker, const proto::TileFailed& failed);
+    // A worker says it cannot load the scene bundle (`message` already made safe to log).
+    Status BundleError(WorkerConnection& worker, const std::string& message);
     // The loop's timers and the book's orders (farm.cpp).
     void Dispatch();
     void SendOrders();
@@ -78,6 +88,7 @@ private:
     render::Filter filter_;
     render::FrameLayout layout_;
     render::Assembler assembler_;
+    std::optional<farm::ResultCheck> resultCheck_;  // set by Start()
     const uint64_t renderId_;
     TileBook book_;
     std::string bundleHash_;
@@ -96,6 +107,8 @@ private:
     std::vector<std::string> joinOrder_;  // worker ids, for the output
     int nextWorkerNumber_ = 1;
     std::vector<std::string> refusals_;
+    std::vector<std::string> bundleErrorPeers_;  // workers that said they cannot load the scene
+    std::vector<std::string> blockReasons_;      // what those workers said, for the error
     std::vector<std::string> warnings_;
     net::Clock::time_point lastUsable_;
     int bundlesSent_ = 0;

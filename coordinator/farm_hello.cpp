@@ -1,11 +1,12 @@
 #include "coordinator/farm_hello.h"
 
+#include "common/farm/peer_text.h"
 #include "common/farm/protocol.h"
 
 namespace rayfarm::coordinator {
 
 std::string WhereFrom(const proto::Hello& hello) {
-    return hello.host() + " pid " + std::to_string(hello.pid());
+    return farm::PeerText(hello.host()) + " pid " + std::to_string(hello.pid());
 }
 
 std::string RefusalOf(const proto::Hello& hello) {
@@ -18,12 +19,12 @@ std::string RefusalOf(const proto::Hello& hello) {
 std::vector<std::string> DifferencesOf(const std::string& id, const proto::Hello& hello) {
     std::vector<std::string> what;
     if (hello.build_id() != farm::BuildId()) {
-        what.push_back("runs build " + hello.build_id() + ", this coordinator build " +
+        what.push_back("runs build " + farm::PeerText(hello.build_id()) + ", this coordinator build " +
                        farm::BuildId());
     }
     // An older worker does not say; nothing to compare then.
     if (!hello.math_variant().empty() && hello.math_variant() != farm::MathVariant()) {
-        what.push_back("runs the C library's " + hello.math_variant() +
+        what.push_back("runs the C library's " + farm::PeerText(hello.math_variant()) +
                        " math code, this coordinator its " + farm::MathVariant() +
                        " code, and powf rounds differently in rare cases (deploy/README.md, "
                        "\"Same build everywhere\")");

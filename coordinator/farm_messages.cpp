@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/farm/convert.h"
+#include "common/farm/peer_text.h"
 #include "common/farm/protocol.h"
 #include "common/util/log.h"
 #include "coordinator/farm_coordinator.h"
@@ -70,13 +71,13 @@ void Coordinator::HandleBody(WorkerConnection& worker, const proto::Envelope& e)
             break;
         case proto::Envelope::kGoodbye:
             spdlog::info("farm: render {}: worker {} leaves ({}); {} tiles go back to the queue",
-                         Short(), worker.stats.id, e.goodbye().reason(),
+                         Short(), worker.stats.id, farm::PeerText(e.goodbye().reason()),
                          book_.InFlight(worker.peer));
             Retire(worker, "left");
             break;
         case proto::Envelope::kProtocolError:
             spdlog::warn("farm: render {}: worker {} reports: {}", Short(), worker.stats.id,
-                         e.protocol_error().message());
+                         farm::PeerText(e.protocol_error().message()));
             break;
         default:
             spdlog::warn("farm: render {}: worker {}: unexpected {}; ignored", Short(),
@@ -96,7 +97,7 @@ void Coordinator::HandleCredit(WorkerConnection& worker, int count) {
 
 void Coordinator::HandleBundleRequest(WorkerConnection& worker, const std::string& hash) {
     if (hash != bundleHash_) {
-        SendTo(worker.peer, ProtocolError("no scene bundle " + hash));
+        SendTo(worker.peer, ProtocolError("no scene bundle " + farm::PeerText(hash)));
         return;
     }
     spdlog::info("farm: render {}: sending scene bundle {} to worker {}", Short(), bundleHash_,
@@ -123,7 +124,7 @@ void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello
                        net::HeartbeatTimer(options_.heartbeatSeconds, now),
                        {}};
     w.stats.id = "w" + std::to_string(nextWorkerNumber_++);
-    w.stats.host = hello.host();
+    w.stats.host = farm::PeerText(hello.host());
     w.stats.pid = hello.pid();
     w.stats.threads = hello.threads();
     w.stats.local = hello.host() == farm::HostName() && local_.Owns(pid_t(hello.pid()));
@@ -157,10 +158,15 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
         return Status::Ok();
     }
     Expected<render::TileResult> result = farm::FromProto(message);
-    Status status = result.ok() ? assembler_.Add(*result) : result.status();
+    Status status = result.ok() ? resultCheck_->Check(*result, key.tileIndex) : result.status();
+    if (status.ok()) status = assembler_.Add(*result);
     if (!status.ok()) {
-        // A malformed result is this attempt failing: retry elsewhere.
-        return book_.Fail(worker.peer, key, "malformed result: " + status.message());
+        // Forged or broken: the tile is fine, the peer is not. Nothing of it reaches the image.
+        spdlog::warn("farm: render {}: worker {}: result for tile {} attempt {} rejected: {}",
+                     Short(), worker.stats.id, key.tileIndex, key.attempt,
+                     farm::PeerText(status.message()));
+        book_.Reject(worker.peer, key, farm::PeerText(status.message()));
+        return Status::Ok();
     }
     book_.Accept(worker.peer, key);
     worker.stats.tiles += 1;
@@ -174,17 +180,35 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
 Status Coordinator::HandleFailure(WorkerConnection& worker, const proto::TileFailed& failed) {
     const farm::TileKey key = farm::FromProto(failed.key());
     const bool held = book_.Answer(worker.peer, key);
-    if (failed.bundle_error() && key.renderId == renderId_) {
-        // The bundle is the same bytes everywhere: no other worker can do better.
-        return Status::Error("worker " + worker.stats.id + " on " + worker.stats.host +
-                             " cannot load the scene: " + failed.message());
-    }
+    const std::string message = farm::PeerText(failed.message());
+    if (failed.bundle_error() && key.renderId == renderId_) return BundleError(worker, message);
     if (!held) {
         spdlog::debug("farm: render {}: worker {}: stale failure of tile {} attempt {} ignored",
                       Short(), worker.stats.id, key.tileIndex, key.attempt);
         return Status::Ok();
     }
-    return book_.Fail(worker.peer, key, failed.message());
+    return book_.Fail(worker.peer, key, message);
+}
+
+Status Coordinator::BundleError(WorkerConnection& worker, const std::string& message) {
+    // The bundle is the same bytes everywhere, so no other worker should do better; but one
+    // peer's word would let any peer end the render. That worker gets no more work, and the
+    // render fails when independent workers agree (or no other worker can come).
+    const std::string claim = "worker " + worker.stats.id + " on " +
+                              farm::PeerText(worker.stats.host) +
+                              " cannot load the scene: " + message;
+    if (std::find(bundleErrorPeers_.begin(), bundleErrorPeers_.end(), worker.peer) ==
+        bundleErrorPeers_.end()) {
+        bundleErrorPeers_.push_back(worker.peer);
+        blockReasons_.push_back(claim);
+    }
+    book_.Block(worker.peer, "it cannot load the scene: " + message);
+    if (int(bundleErrorPeers_.size()) >= kBundleErrorAgreement) {
+        std::string all;
+        for (const std::string& reason : blockReasons_) all += (all.empty() ? "" : "; ") + reason;
+        return Status::Error(all);
+    }
+    return Status::Ok();
 }
 
 }  // namespace rayfarm::coordinator

@@ -1,6 +1,7 @@
 #include "coordinator/tile_book.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "common/util/check.h"
@@ -22,32 +23,45 @@ void TileBook::Join(const std::string& peer, const std::string& name) {
 void TileBook::Leave(const std::string& peer) {
     WorkerBook* worker = Find(peer);
     if (!worker) return;
+    VoidCopies(peer, *worker);
+    workers_.erase(peer);
+}
+
+void TileBook::VoidCopies(const std::string& peer, WorkerBook& worker) {
     // Its copies are void whatever happens next; a tile whose other copy still runs on
     // another worker waits for that one instead of going back to the queue.
-    for (int index : worker->inFlight) {
+    for (int index : worker.inFlight) {
         Tile& tile = tiles_[size_t(index)];
         if (tile.stage != Stage::kOut) continue;
         std::erase_if(tile.copies, [&](const Copy& c) { return c.peer == peer; });
         if (tile.copies.empty()) Requeue(index);
     }
-    workers_.erase(peer);
+    worker.inFlight.clear();
 }
 
 bool TileBook::Credit(const std::string& peer, int count) {
     WorkerBook* worker = Find(peer);
     if (!worker || count < 0 || count > kMaxCreditRequest) return false;
-    worker->maxCredits = std::max(worker->maxCredits, worker->credits + count);
-    worker->credits += count;
+    const int room = kMaxWorkerCredits - worker->credits - int(worker->inFlight.size()) -
+                     int(worker->cancelled.size());
+    worker->credits += std::clamp(count, 0, std::max(0, room));
+    worker->maxCredits = std::max(worker->maxCredits, worker->credits);
     return true;
 }
 
 bool TileBook::Answer(const std::string& peer, const farm::TileKey& key) {
     WorkerBook* worker = Find(peer);
     if (!worker) return false;
-    // Every answer returns the credit its job took, whether the book still wants it or not.
-    worker->credits = std::min(worker->credits + 1, std::max(1, worker->maxCredits));
     const Tile* tile = Find(key);
-    return tile && tile->stage == Stage::kOut && FindCopy(*tile, peer, key.attempt) != nullptr;
+    const bool held =
+        tile && tile->stage == Stage::kOut && FindCopy(*tile, peer, key.attempt) != nullptr;
+    const auto owed = std::find(worker->cancelled.begin(), worker->cancelled.end(), key);
+    const bool wasCancelled = owed != worker->cancelled.end();
+    if (wasCancelled) worker->cancelled.erase(owed);
+    if (held || wasCancelled) {
+        worker->credits = std::min(worker->credits + 1, std::max(1, worker->maxCredits));
+    }
+    return held;
 }
 
 void TileBook::Accept(const std::string& peer, const farm::TileKey& key) {
@@ -84,8 +98,33 @@ Status TileBook::Fail(const std::string& peer, const farm::TileKey& key,
     return RecordFailure(key.tileIndex, peer, message);
 }
 
+void TileBook::Reject(const std::string& peer, const farm::TileKey& key,
+                      const std::string& reason) {
+    Tile* tile = Find(key);
+    RAYFARM_CHECK(tile && FindCopy(*tile, peer, key.attempt));
+    ++counters_.resultsRejected;
+    Block(peer, "its result for tile " + std::to_string(key.tileIndex) + " attempt " +
+                    std::to_string(key.attempt) + " was rejected: " + reason);
+}
+
+void TileBook::Block(const std::string& peer, const std::string& why) {
+    WorkerBook* worker = Find(peer);
+    if (!worker) return;
+    VoidCopies(peer, *worker);
+    worker->cancelled.clear();
+    worker->credits = 0;
+    worker->blocked = true;
+    spdlog::warn("farm: render {}: worker {} is blocked for the rest of the render: {}",
+                 farm::ShortRenderId(renderId_), worker->name, why);
+}
+
 Status TileBook::ExpireDeadlines() {
-    if (rules_.tileTimeoutSeconds <= 0) return Status::Ok();
+    if (rules_.tileTimeoutSeconds > 0) return ExpireAtTimeout();
+    ExpireAtDefaultDeadline();
+    return Status::Ok();
+}
+
+Status TileBook::ExpireAtTimeout() {
     const auto now = now_();
     for (int index = 0; index < tileCount(); ++index) {
         Tile& tile = tiles_[size_t(index)];
@@ -105,10 +144,45 @@ Status TileBook::ExpireDeadlines() {
                          farm::ShortRenderId(renderId_), NameOf(copy.peer), index, copy.attempt,
                          message);
             Cancel(index, copy, "past its deadline");
-            RAYFARM_RETURN_IF_ERROR(RecordFailure(index, copy.peer, message));
+            RAYFARM_RETURN_IF_ERROR(RecordFailure(index, copy.peer, message, true));
         }
     }
     return Status::Ok();
+}
+
+void TileBook::ExpireAtDefaultDeadline() {
+    const auto now = now_();
+    for (int index = 0; index < tileCount(); ++index) {
+        Tile& tile = tiles_[size_t(index)];
+        if (tile.stage != Stage::kOut) continue;
+        const double deadline = DefaultDeadlineSeconds(tile);
+        std::vector<Copy> expired;
+        std::erase_if(tile.copies, [&](const Copy& c) {
+            const bool late = net::SecondsBetween(c.dealt, now) > deadline;
+            if (late) expired.push_back(c);
+            return late;
+        });
+        if (expired.empty()) continue;
+        ++tile.expiries;
+        // Measured against the farm's own pace only once it has one.
+        const bool measured = !latencies_.empty();
+        for (const Copy& copy : expired) {
+            ++counters_.tilesTimedOut;
+            spdlog::warn("farm: render {}: worker {}: tile {} attempt {}: no result within the "
+                         "{:.1f} s default deadline; dealt again",
+                         farm::ShortRenderId(renderId_), NameOf(copy.peer), index, copy.attempt,
+                         deadline);
+            Cancel(index, copy, "past the default deadline");
+            if (measured) Strike(copy.peer);
+        }
+        if (tile.copies.empty()) Requeue(index);
+    }
+}
+
+double TileBook::DefaultDeadlineSeconds(const Tile& tile) {
+    const double base = std::max(rules_.defaultDeadlineFloorSeconds,
+                                 rules_.defaultDeadlineMedianMultiple * MedianLatency());
+    return std::ldexp(base, std::min(tile.expiries, 30));
 }
 
 void TileBook::Deal() {
@@ -143,6 +217,11 @@ bool TileBook::Blocked(const std::string& peer) const {
 int TileBook::InFlight(const std::string& peer) const {
     auto it = workers_.find(peer);
     return it == workers_.end() ? 0 : int(it->second.inFlight.size());
+}
+
+int TileBook::Credits(const std::string& peer) const {
+    auto it = workers_.find(peer);
+    return it == workers_.end() ? 0 : it->second.credits;
 }
 
 int TileBook::UsableWorkers() const {
@@ -201,7 +280,7 @@ int TileBook::PickTile(const std::string& peer) const {
     return -1;
 }
 
-double TileBook::BackupThresholdSeconds() {
+double TileBook::MedianLatency() {
     if (!latencies_.empty() && latencies_.size() != medianOf_) {
         std::vector<double> sorted = latencies_;
         auto middle = sorted.begin() + std::ptrdiff_t(sorted.size() / 2);
@@ -209,7 +288,11 @@ double TileBook::BackupThresholdSeconds() {
         medianLatency_ = *middle;
         medianOf_ = latencies_.size();
     }
-    return std::max(rules_.speculateAfterSeconds, rules_.speculateMedianMultiple * medianLatency_);
+    return medianLatency_;
+}
+
+double TileBook::BackupThresholdSeconds() {
+    return std::max(rules_.speculateAfterSeconds, rules_.speculateMedianMultiple * MedianLatency());
 }
 
 int TileBook::OldestStraggler(const std::string& peer, double threshold) const {
@@ -267,34 +350,49 @@ void TileBook::Cancel(int index, const Copy& copy, const std::string& why) {
     WorkerBook* holder = Find(copy.peer);
     if (!holder) return;
     std::erase(holder->inFlight, index);
+    holder->cancelled.push_back(farm::TileKey{renderId_, index, copy.attempt});
     spdlog::info("farm: render {}: worker {}: tile {} attempt {} cancelled: {}",
                  farm::ShortRenderId(renderId_), holder->name, index, copy.attempt, why);
     orders_.push_back(
         {Order::Kind::kCancel, copy.peer, farm::TileKey{renderId_, index, copy.attempt}});
 }
 
-Status TileBook::RecordFailure(int index, const std::string& peer, const std::string& message) {
+Status TileBook::RecordFailure(int index, const std::string& peer, const std::string& message,
+                               bool observed) {
     Tile& tile = tiles_[size_t(index)];
     ++counters_.tileFailures;
     ++tile.failures;
-    WorkerBook* worker = Find(peer);
-    if (worker) {
-        ++worker->failures;
+    if (observed) ++tile.timeouts;
+    if (Find(peer)) {
         tile.lastFailedPeer = peer;
+        if (std::find(tile.failedOn.begin(), tile.failedOn.end(), peer) == tile.failedOn.end()) {
+            tile.failedOn.push_back(peer);
+        }
     }
-    if (tile.failures >= rules_.maxTileAttempts) {
+    // One peer's word is not enough to end the render: a hostile one would say it at once.
+    // Independent workers that agree are, and so is what the coordinator saw itself.
+    if (int(tile.failedOn.size()) >= rules_.maxTileAttempts ||
+        tile.timeouts >= rules_.maxTileAttempts) {
         return Status::Error("tile " + std::to_string(index) + " failed " +
-                             std::to_string(tile.failures) + " times; last on worker " +
+                             std::to_string(tile.failures) + " times on " +
+                             std::to_string(tile.failedOn.size()) + " workers; last on worker " +
                              NameOf(peer) + ": " + message);
     }
     // While the other copy still runs, it is the retry.
     if (tile.copies.empty() && tile.stage == Stage::kOut) Requeue(index);
-    if (worker && worker->failures >= rules_.maxTileAttempts && !worker->blocked) {
+    Strike(peer);
+    return Status::Ok();
+}
+
+void TileBook::Strike(const std::string& peer) {
+    WorkerBook* worker = Find(peer);
+    if (!worker) return;
+    ++worker->failures;
+    if (worker->failures >= rules_.maxTileAttempts && !worker->blocked) {
         worker->blocked = true;
         spdlog::warn("farm: render {}: worker {} failed {} tiles; it gets no more",
                      farm::ShortRenderId(renderId_), worker->name, worker->failures);
     }
-    return Status::Ok();
 }
 
 void TileBook::Requeue(int index) {

@@ -16,14 +16,33 @@ namespace rayfarm::coordinator {
 // Credit a worker may ask for in one Credit message; more is a broken or hostile peer and is
 // ignored. 4096 is far above any real machine's render threads times credits per thread.
 inline constexpr int kMaxCreditRequest = 4096;
+// The most jobs one worker may hold at once (credit plus tiles in flight), whatever it asks
+// for: 64 render threads at the default two credits each. A peer that claims thousands of
+// threads cannot take the whole queue, and a real machine past this cap is still kept busy.
+inline constexpr int kMaxWorkerCredits = 128;
+
+// The default deadline, when no tile timeout is given. A peer that takes tiles and never
+// answers (a hoarder: it heartbeats, so it is never declared dead) must lose them, or it stalls
+// the render once both copies of a tile are its. A copy is given up after
+//   max(kDefaultDeadlineFloorSeconds, kDefaultDeadlineMedianMultiple x median deal-to-result
+//   time of the tiles accepted so far), doubled for each time this tile's copies expired.
+// 20 x the median is far past the spread of honest tiles (backups already start at 3 x), the
+// floor keeps fast renders and the first tiles (no median yet) from being cut short, and the
+// doubling lets any honestly heavy tile finish in the end. An expiry voids the copy and
+// requeues the tile; it counts against the worker (maxTileAttempts of them block it) only once
+// the farm has a median to measure it by, and never against the tile.
+inline constexpr double kDefaultDeadlineMedianMultiple = 20;
+inline constexpr double kDefaultDeadlineFloorSeconds = 60;
 
 // The rules of dealing, from FarmOptions (which documents each).
 struct TileBookRules {
-    int maxTileAttempts = 3;  // failures of one tile, and of one worker, tolerated
+    int maxTileAttempts = 3;  // failures of one tile (by distinct workers), and of one worker
     bool speculate = true;
     double speculateAfterSeconds = 2;
     double speculateMedianMultiple = 3;
-    double tileTimeoutSeconds = 0;  // 0: no deadline
+    double tileTimeoutSeconds = 0;  // 0: the default deadline above
+    double defaultDeadlineFloorSeconds = kDefaultDeadlineFloorSeconds;
+    double defaultDeadlineMedianMultiple = kDefaultDeadlineMedianMultiple;
 };
 
 // What the book asks the broker to send. The book never touches a socket: the broker drains
@@ -67,13 +86,16 @@ public:
     // other copy in flight goes back to the front of the queue. Unknown peers are ignored.
     void Leave(const std::string& peer);
     // "Send me `count` more jobs". False (and ignored) when `count` is negative or above
-    // kMaxCreditRequest.
+    // kMaxCreditRequest. What it holds (credit plus jobs in flight) is capped at
+    // kMaxWorkerCredits; the excess is dropped.
     bool Credit(const std::string& peer, int count);
 
     // --- answers ---
-    // Every result or failure from `peer` returns one credit (up to the most it was granted).
     // True when the book still waits for this copy from this peer; false means fenced: a late
-    // or foreign answer, to be dropped.
+    // or foreign answer, to be dropped. Credit comes back only for a job the book dealt this
+    // peer and still owes it: a copy it holds, or one the book cancelled (its answer closes
+    // it). A fenced answer to anything else earns nothing, so replaying or inventing answers
+    // cannot buy jobs.
     bool Answer(const std::string& peer, const farm::TileKey& key);
     // The copy's pixels went into the image: the tile is done, the other copy (if any) is
     // cancelled. Only for a copy Answer() said the book holds.
@@ -84,9 +106,19 @@ public:
     [[nodiscard]] Status Fail(const std::string& peer, const farm::TileKey& key,
                               const std::string& message);
 
+    // The copy's result is forged or broken (ResultCheck said why): it is dropped, the worker
+    // is blocked for the rest of the render and every copy it holds is void, each tile going
+    // back to the queue unless its other copy still runs. Not a failure of the tile: the tile
+    // is fine, the peer is not. Only for a copy Answer() said the book holds.
+    void Reject(const std::string& peer, const farm::TileKey& key, const std::string& reason);
+    // The worker can do no work for this render (it cannot load the scene, by its own word):
+    // blocked, its copies void, as for Reject. Unknown peers are ignored.
+    void Block(const std::string& peer, const std::string& why);
+
     // --- time ---
-    // Gives up every copy out longer than the tile deadline (a failure of the tile and of its
-    // worker, whose copy is cancelled). Errors as Fail does.
+    // Gives up every copy out longer than its deadline: the explicit tile timeout (a failure
+    // of the tile and of its worker, whose copy is cancelled; errors as Fail does), or else the
+    // default deadline (kDefaultDeadlineMedianMultiple; never an error).
     [[nodiscard]] Status ExpireDeadlines();
     // Deals pending tiles to workers with credit (most credit first; not back to the worker a
     // tile just failed on while another can take it), then, when nothing is pending, backup
@@ -103,6 +135,7 @@ public:
     bool Knows(const std::string& peer) const { return workers_.count(peer) > 0; }
     bool Blocked(const std::string& peer) const;
     int InFlight(const std::string& peer) const;
+    int Credits(const std::string& peer) const;  // jobs it may be sent now
     int UsableWorkers() const;  // joined and not blocked
     int ReadyWorkers() const;   // joined and granted credit at least once
 
@@ -112,6 +145,7 @@ public:
         int backupCopies = 0;  // speculative second copies dealt
         int backupWins = 0;    // tiles whose backup copy finished first
         int tilesTimedOut = 0;
+        int resultsRejected = 0;  // results that failed ResultCheck
     };
     const Counters& counters() const { return counters_; }
 
@@ -128,6 +162,9 @@ private:
         Stage stage = Stage::kPending;
         int attempts = 0;  // copies dealt so far: the next copy's attempt number
         int failures = 0;
+        int expiries = 0;  // copies given up at the default deadline: each doubles it
+        int timeouts = 0;  // copies given up at the explicit tile timeout
+        std::vector<std::string> failedOn;  // distinct workers that reported it failed
         std::vector<Copy> copies;  // in flight: one, or two while a backup runs
         std::string lastFailedPeer;
     };
@@ -138,6 +175,9 @@ private:
         int failures = 0;
         bool blocked = false;
         std::vector<int> inFlight;  // tile indices
+        // Copies the book cancelled whose answer (and so credit) is still owed; at most
+        // kMaxWorkerCredits, as every entry was once a job it held.
+        std::vector<farm::TileKey> cancelled;
     };
 
     Tile* Find(const farm::TileKey& key);
@@ -151,13 +191,25 @@ private:
     // The lone copy out on another worker than `peer` for longest, if past `threshold`; -1.
     int OldestStraggler(const std::string& peer, double threshold) const;
     double BackupThresholdSeconds();
+    // The median deal-to-result time of the accepted tiles, 0 before any.
+    double MedianLatency();
+    // The default deadline (kDefaultDeadlineMedianMultiple) of the copies of `tile`.
+    double DefaultDeadlineSeconds(const Tile& tile);
+    Status ExpireAtTimeout();
+    void ExpireAtDefaultDeadline();
+    // Counts a failure against the worker; blocks it at maxTileAttempts.
+    void Strike(const std::string& peer);
     void DealCopy(int index, const std::string& peer, bool backup);
     // Takes the copy off its worker's list and orders the cancel (the worker answers, which
     // returns its credit through Answer).
     void Cancel(int index, const Copy& copy, const std::string& why);
-    // The copy has already been taken off the tile and its worker.
-    Status RecordFailure(int index, const std::string& peer, const std::string& message);
+    // The copy has already been taken off the tile and its worker. `observed`: the
+    // coordinator saw it (a timeout), rather than taking a peer's word for it.
+    Status RecordFailure(int index, const std::string& peer, const std::string& message,
+                         bool observed = false);
     void Requeue(int index);
+    // Takes every copy off `worker` and its tiles; a tile left with none is requeued.
+    void VoidCopies(const std::string& peer, WorkerBook& worker);
     std::string NameOf(const std::string& peer) const;
 
     const uint64_t renderId_;

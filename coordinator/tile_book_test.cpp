@@ -262,6 +262,192 @@ TEST_F(TileBookTest, WhileABackupRunsAFailedCopyIsNotRequeued) {
     EXPECT_TRUE(book.Complete());
 }
 
+TEST_F(TileBookTest, ABadResultBlocksItsWorkerAndItsTilesGoElsewhere) {
+    TileBook book = MakeBook(4);
+    Join(book, "a", 2);
+    Join(book, "b", 1);
+    book.Deal();
+    book.TakeOrders();  // a: tiles 0, 1; b: tile 2
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    book.Reject("a", Key(0, 1), "pixel 3 is (nan, 0, 0)");
+    EXPECT_TRUE(book.Blocked("a"));
+    EXPECT_EQ(book.InFlight("a"), 0) << "every copy of a blocked worker is void";
+    EXPECT_EQ(book.counters().resultsRejected, 1);
+    EXPECT_EQ(book.counters().tileFailures, 0) << "the tile is not at fault";
+    EXPECT_FALSE(book.Answer("a", Key(1, 1))) << "its other copy is fenced";
+    ASSERT_TRUE(book.Credit("a", 4));
+    ASSERT_TRUE(book.Credit("b", 3));
+    book.Deal();  // a gets nothing more; tiles 0 and 1 go to b first, as second attempts
+    EXPECT_EQ(book.TakeOrders(),
+              (std::vector<Order>{DealOf("b", 1, 2), DealOf("b", 0, 2), DealOf("b", 3, 1)}));
+}
+
+TEST_F(TileBookTest, FencedAnswersEarnNoCredit) {
+    TileBook book = MakeBook(3);
+    Join(book, "a", 1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 1)}));
+    // Answers to copies the book never dealt a: another render, another tile, a replay.
+    EXPECT_FALSE(book.Answer("a", farm::TileKey{kRender + 1, 0, 1}));
+    EXPECT_FALSE(book.Answer("a", Key(1, 1)));
+    EXPECT_FALSE(book.Answer("a", Key(0, 7)));
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty()) << "no credit came back";
+    Finish(book, "a", Key(0, 1));
+    EXPECT_FALSE(book.Answer("a", Key(0, 1)));  // the same result again
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 1, 1)}));
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty()) << "one credit, however often it answers";
+}
+
+TEST_F(TileBookTest, TheAnswerToACancelledCopyReturnsItsCreditOnce) {
+    TileBookRules rules;
+    rules.speculateAfterSeconds = 1;
+    TileBook book = MakeBook(2, rules);
+    Join(book, "a", 1);
+    Join(book, "b", 1);
+    book.Deal();
+    book.TakeOrders();  // a: tile 0; b: tile 1
+    Finish(book, "b", Key(1, 1));
+    clock_.Advance(1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 0, 2)}));
+    Finish(book, "b", Key(0, 2));
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{CancelOf("a", 0, 1)}));
+    EXPECT_EQ(book.Credits("a"), 0);
+    EXPECT_FALSE(book.Answer("a", Key(0, 1)));  // its TileFailed{cancelled}: fenced, but owed
+    EXPECT_EQ(book.Credits("a"), 1);
+    ASSERT_TRUE(book.Credit("a", 1));
+    EXPECT_EQ(book.Credits("a"), 2);
+    EXPECT_FALSE(book.Answer("a", Key(0, 1)));  // a replay is owed nothing
+    EXPECT_EQ(book.Credits("a"), 2);
+}
+
+TEST_F(TileBookTest, CreditIsCappedPerWorker) {
+    TileBook book = MakeBook(2 * kMaxWorkerCredits + 10);
+    Join(book, "greedy", kMaxCreditRequest);
+    ASSERT_TRUE(book.Credit("greedy", kMaxCreditRequest));  // asking twice gets no more
+    Join(book, "honest", 2);
+    book.Deal();
+    const std::vector<Order> orders = book.TakeOrders();
+    EXPECT_EQ(book.InFlight("greedy"), kMaxWorkerCredits);
+    EXPECT_EQ(book.InFlight("honest"), 2);
+    EXPECT_EQ(orders.size(), size_t(kMaxWorkerCredits + 2));
+    EXPECT_EQ(book.Credits("greedy"), 0);
+    // Answering returns credit up to the cap, never past it.
+    for (int tile = 0; tile < 5; ++tile) Finish(book, "greedy", Key(tile, 1));
+    EXPECT_EQ(book.Credits("greedy"), 5);
+    ASSERT_TRUE(book.Credit("greedy", kMaxCreditRequest));
+    EXPECT_EQ(book.Credits("greedy") + book.InFlight("greedy"), kMaxWorkerCredits);
+}
+
+TEST_F(TileBookTest, OneWorkersFailuresNeverFailTheRender) {
+    TileBookRules rules;
+    rules.maxTileAttempts = 3;
+    TileBook book = MakeBook(1, rules);
+    Join(book, "liar", 1);
+    for (int attempt = 1; attempt <= 3; ++attempt) {
+        book.Deal();
+        ASSERT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("liar", 0, attempt)}));
+        ASSERT_TRUE(book.Answer("liar", Key(0, attempt)));
+        EXPECT_TRUE(book.Fail("liar", Key(0, attempt), "forged").ok())
+            << "one peer's word, however often said, is not independent agreement";
+    }
+    EXPECT_TRUE(book.Blocked("liar")) << "its claims count against it";
+    Join(book, "honest", 1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("honest", 0, 4)}));
+}
+
+TEST_F(TileBookTest, AHoarderLosesItsTilesAtTheDefaultDeadline) {
+    TileBookRules rules;
+    rules.speculate = false;  // the deadline alone
+    TileBook book = MakeBook(2, rules);
+    Join(book, "hoarder", 1);
+    Join(book, "honest", 1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(),
+              (std::vector<Order>{DealOf("hoarder", 0, 1), DealOf("honest", 1, 1)}));
+    clock_.Advance(1);
+    Finish(book, "honest", Key(1, 1));  // the median is 1 s: the deadline is the 60 s floor
+    clock_.Advance(59);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_TRUE(book.TakeOrders().empty()) << "60 s is not past the deadline";
+    clock_.Advance(0.5);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{CancelOf("hoarder", 0, 1)}));
+    EXPECT_EQ(book.counters().tilesTimedOut, 1);
+    EXPECT_EQ(book.counters().tileFailures, 0) << "a slow or hoarded tile is not broken";
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("honest", 0, 2)}));
+}
+
+TEST_F(TileBookTest, TheDefaultDeadlineFollowsTheMedianAndDoublesPerExpiry) {
+    TileBookRules rules;
+    rules.speculate = false;
+    TileBook book = MakeBook(2, rules);
+    Join(book, "a", 1);
+    Join(book, "b", 1);
+    book.Deal();
+    book.TakeOrders();  // a: tile 0; b: tile 1
+    clock_.Advance(10);
+    Finish(book, "a", Key(0, 1));  // median 10 s: the deadline is 20 x 10 = 200 s
+    clock_.Advance(190);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_TRUE(book.TakeOrders().empty()) << "b's copy is 200 s old: not past";
+    clock_.Advance(1);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{CancelOf("b", 1, 1)}));
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 1, 2)}));
+    // The tile expired once: its next copy has twice as long, so an honestly heavy tile ends.
+    clock_.Advance(399);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_TRUE(book.TakeOrders().empty());
+    Finish(book, "a", Key(1, 2));
+    EXPECT_TRUE(book.Complete());
+}
+
+TEST_F(TileBookTest, BeforeAnyTileIsDoneTheFloorAppliesAndCountsAgainstNobody) {
+    TileBookRules rules;
+    rules.speculate = false;
+    rules.maxTileAttempts = 1;
+    TileBook book = MakeBook(1, rules);
+    Join(book, "a", 1);
+    book.Deal();
+    book.TakeOrders();
+    clock_.Advance(kDefaultDeadlineFloorSeconds + 1);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{CancelOf("a", 0, 1)}));
+    EXPECT_FALSE(book.Blocked("a")) << "no pace to measure it by: the render may just be heavy";
+    EXPECT_FALSE(book.Answer("a", Key(0, 1)));  // it answers the cancel: its credit comes back
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 2)}));
+}
+
+TEST_F(TileBookTest, AHoarderIsBlockedOnceTheFarmHasAPace) {
+    TileBookRules rules;
+    rules.speculate = false;
+    rules.maxTileAttempts = 2;
+    TileBook book = MakeBook(4, rules);
+    Join(book, "honest", 1);
+    Join(book, "hoarder", 2);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("hoarder", 0, 1),
+                                                     DealOf("hoarder", 1, 1),
+                                                     DealOf("honest", 2, 1)}));
+    clock_.Advance(1);
+    Finish(book, "honest", Key(2, 1));
+    clock_.Advance(kDefaultDeadlineFloorSeconds);
+    ASSERT_TRUE(book.ExpireDeadlines().ok());
+    EXPECT_TRUE(book.Blocked("hoarder")) << "two expiries, measured against a 1 s median";
+    book.Deal();  // requeued tiles first
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{CancelOf("hoarder", 0, 1),
+                                                     CancelOf("hoarder", 1, 1),
+                                                     DealOf("honest", 1, 2)}));
+}
+
 TEST_F(TileBookTest, ReadyWorkersCountsThoseGrantedCredit) {
     TileBook book = MakeBook(1);
     book.Join("a", "w1");

@@ -199,7 +199,9 @@ TEST_F(FarmFaultsTest, OtherProtocolVersionIsRefusedNamingBothVersions) {
     EXPECT_NE(said.find("99"), std::string::npos) << said;
 }
 
-TEST_F(FarmFaultsTest, MissingAssetIsReportedByTheWorker) {
+// The coordinator reads the bundle's scene itself (for the result checks), so a missing asset
+// the parser reads fails the render before any worker is asked.
+TEST_F(FarmFaultsTest, MissingAssetFailsTheRenderNamingIt) {
     SceneBundle bundle;
     bundle.mainFile = "broken.sdl";
     bundle.files[bundle.mainFile] =
