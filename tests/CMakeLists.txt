@@ -45,3 +45,12 @@ add_test(NAME layering_check_fails_on_a_forbidden_include
                  -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake)
 set_tests_properties(layering_check_fails_on_a_forbidden_include PROPERTIES
                      PASS_REGULAR_EXPRESSION "render may not[ \n]+include[ \n]+scene" LABELS "layering")
+
+# Attacks on the farm (tests/security/): peers that speak the protocol and lie.
+file(GLOB security_test_sources CONFIGURE_DEPENDS security/*_test.cpp)
+if(security_test_sources)
+    rayfarm_add_test(security_test SOURCES ${security_test_sources} farm_test_util.cpp
+                     LIBS rayfarm::coordinator rayfarm::render rayfarm::scene cppzmq
+                     LABELS "security")
+    add_dependencies(security_test rayfarm-worker)
+endif()
