@@ -14,6 +14,15 @@ TileBook::TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules,
     for (int i = 0; i < tileCount; ++i) pending_.push_back(i);
 }
 
+void TileBook::MarkDone(int tileIndex) {
+    RAYFARM_CHECK(tileIndex >= 0 && tileIndex < int(tiles_.size()));
+    Tile& tile = tiles_[size_t(tileIndex)];
+    RAYFARM_CHECK(tile.stage == Stage::kPending && tile.attempts == 0);
+    tile.stage = Stage::kDone;
+    pending_.erase(std::find(pending_.begin(), pending_.end(), tileIndex));
+    ++done_;
+}
+
 void TileBook::Join(const std::string& peer, const std::string& name) {
     WorkerBook worker;
     worker.name = name;

@@ -114,6 +114,9 @@ public:
     // The worker can do no work for this render (it cannot load the scene, by its own word):
     // blocked, its copies void, as for Reject. Unknown peers are ignored.
     void Block(const std::string& peer, const std::string& why);
+    // The tile is already in the image (a resumed render's journal had it): never dealt.
+    // Only for a pending tile, before it was ever dealt.
+    void MarkDone(int tileIndex);
 
     // --- time ---
     // Gives up every copy out longer than its deadline: the explicit tile timeout (a failure

@@ -460,3 +460,22 @@ TEST_F(TileBookTest, ReadyWorkersCountsThoseGrantedCredit) {
 
 }  // namespace
 }  // namespace rayfarm::coordinator
+
+namespace rayfarm::coordinator {
+namespace {
+
+TEST_F(TileBookTest, TilesMarkedDoneFromAJournalAreNeverDealt) {
+    TileBook book = MakeBook(4);
+    book.MarkDone(0);
+    book.MarkDone(2);
+    EXPECT_EQ(book.tilesDone(), 2);
+    Join(book, "a", 4);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 1, 1), DealOf("a", 3, 1)}));
+    Finish(book, "a", Key(1, 1));
+    Finish(book, "a", Key(3, 1));
+    EXPECT_TRUE(book.Complete());
+}
+
+}  // namespace
+}  // namespace rayfarm::coordinator
