@@ -88,6 +88,11 @@ std::string FormatSummary(const RenderReport& r) {
                   r.farm.value("bytes_per_pixel", 0.0), 100.0 * r.farm.value("overhead", 0.0),
                   r.farm.value("tiles_requeued", 0), r.farm.value("backup_copies", 0));
     out << line;
+    if (const int reused = r.farm.value("tiles_reused", 0); reused > 0) {
+        std::snprintf(line, sizeof line, "farm: %d of %d tiles reused from the journal (--resume)\n",
+                      reused, r.tiles);
+        out << line;
+    }
     for (const nlohmann::json& w : r.farm["workers"]) {
         std::snprintf(line, sizeof line, "  worker %s on %s: %d tiles, %.2f Mrays, %.2f s busy (%s)\n",
                       w.value("id", "?").c_str(), w.value("host", "?").c_str(), w.value("tiles", 0),

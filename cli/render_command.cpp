@@ -17,6 +17,8 @@
 #include "cli/cli_stats.h"
 #include "cli/commands.h"
 #include "coordinator/farm.h"
+#include "coordinator/farm_journal.h"
+#include "coordinator/stop_signals.h"
 
 namespace rayfarm::cli {
 namespace {
@@ -43,6 +45,9 @@ struct RenderFlags {
     double tileTimeout = 0;
     bool noBackups = false;
     std::string preview;
+    std::string journal;  // default: beside the output
+    bool resume = false;
+    int testWorkerDelayMs = 0;  // tests: makes local workers slow enough to be interrupted
 };
 
 constexpr const char* kKnownExtensions[] = {".png", ".jpg", ".jpeg", ".tif", ".tiff",
@@ -98,6 +103,7 @@ nlohmann::json FarmJson(const coordinator::FarmOutput& out) {
     farm["backup_copies"] = out.backupCopies;
     farm["backup_wins"] = out.backupWins;
     farm["tiles_timed_out"] = out.tilesTimedOut;
+    farm["tiles_reused"] = out.tilesReused;
     farm["busy_seconds"] = out.busySeconds;
     farm["warnings"] = out.warnings;
     farm["workers"] = nlohmann::json::array();
@@ -145,8 +151,8 @@ int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
 // A render on the farm: the scene is read and parsed once, its bytes become the bundle, and
 // this process builds no world and no BVH (the workers do), so the report counts the scene.
 int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
-                    const util::Stopwatch& setupClock, render::RenderSettings& settings,
-                    image::Image& image, RenderReport& report) {
+                    const util::Stopwatch& setupClock, const std::string& journalPath,
+                    render::RenderSettings& settings, image::Image& image, RenderReport& report) {
     Expected<farm::FarmScene> read = farm::ReadFarmScene(flags.scene, format);
     if (!read) {
         std::fprintf(stderr, "%s\n", read.status().message().c_str());
@@ -164,11 +170,19 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
     options.tileTimeoutSeconds = flags.tileTimeout;
     options.speculate = !flags.noBackups;
     options.progressBar = !flags.quiet;
+    options.journalPath = journalPath;
+    options.resume = flags.resume;
+    if (flags.testWorkerDelayMs > 0) {
+        options.localWorkerArgs.push_back("--test-tile-delay-ms=" +
+                                          std::to_string(flags.testWorkerDelayMs));
+    }
     Expected<coordinator::FarmOutput> out =
         coordinator::RenderOnFarm(read->bundle, settings, options);
     if (!out) {
         std::fprintf(stderr, "rayfarm: error: %s\n", out.status().message().c_str());
-        return 1;
+        // The shell's convention for a command ended by a signal: 128 + its number.
+        const int signal = coordinator::StopSignals::Received();
+        return signal != 0 ? 128 + signal : 1;
     }
     image = std::move(out->image);
     report.rays = out->rays;
@@ -194,8 +208,15 @@ int RunRender(const RenderFlags& flags) {
     report.scene = flags.scene;
     report.output = flags.output;
     const bool onFarm = flags.workers.has_value() || !flags.listen.empty();
+    const std::string journalPath =
+        flags.journal.empty() ? coordinator::DefaultJournalPath(flags.output) : flags.journal;
+    if ((flags.resume || !flags.journal.empty()) && !onFarm) {
+        std::fprintf(stderr, "rayfarm: error: --resume and --journal are for farm renders "
+                             "(--workers or --listen)\n");
+        return 2;
+    }
     const int rendered =
-        onFarm ? RenderOnTheFarm(flags, format, setupClock, settings, image, report)
+        onFarm ? RenderOnTheFarm(flags, format, setupClock, journalPath, settings, image, report)
                : RenderHere(flags, format, setupClock, settings, image, report);
     if (rendered != 0) return rendered;
     report.settings = settings;
@@ -208,6 +229,11 @@ int RunRender(const RenderFlags& flags) {
     if (Status s = image::WriteImage(flags.output, image, write); !s.ok()) {
         std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
         return 1;
+    }
+    if (onFarm) {
+        // The image holds every tile now: nothing is left to resume.
+        std::error_code ignored;
+        std::filesystem::remove(journalPath, ignored);
     }
     if (!flags.quiet) std::fputs(FormatSummary(report).c_str(), stdout);
     if (!flags.stats.empty()) {
@@ -286,6 +312,13 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode) {
                   "farm renders: never send a second copy of a straggling tile to an idle worker");
     cmd->add_option("--preview", flags->preview,
                     "farm renders: rewrite this image every few seconds while tiles arrive");
+    cmd->add_option("--journal", flags->journal,
+                    "farm renders: the journal of finished tiles that --resume continues from "
+                    "(default: OUTPUT.rayfarm-journal)");
+    cmd->add_flag("--resume", flags->resume,
+                  "farm renders: continue an interrupted render from its journal (the same "
+                  "command plus --resume); refused if the scene or settings changed");
+    cmd->add_option("--test-worker-delay-ms", flags->testWorkerDelayMs)->group("");
     cmd->callback([flags, &exitCode] { exitCode = RunRender(*flags); });
 }
 

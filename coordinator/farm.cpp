@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <random>
 
@@ -9,6 +10,8 @@
 #include "common/scene/load_scene.h"
 #include "common/util/log.h"
 #include "coordinator/farm_coordinator.h"
+#include "coordinator/farm_journal.h"
+#include "coordinator/stop_signals.h"
 
 namespace rayfarm::coordinator {
 namespace {
@@ -27,6 +30,9 @@ constexpr double kLocalWorkerGraceSeconds = 2.0;
 constexpr int kReleaseLingerMs = 500;
 // "A few times a second": a progress bar that moves smoothly without costing the loop.
 constexpr double kProgressIntervalSeconds = 0.25;
+// A kill -9 loses nothing already journalled (each record is one write(2)); a power failure
+// loses at most this much, and the disk is not asked to sync more than once a second.
+constexpr std::chrono::milliseconds kJournalSyncInterval(1000);
 // Tiles not yet rendered show in the preview as this grey.
 constexpr float kPendingGrey = 0.5f;
 
@@ -67,6 +73,7 @@ Status Coordinator::Start() {
     farm::ToProto(settings_, &settingsMessage_);
     RAYFARM_RETURN_IF_ERROR(PrepareResultCheck());
     net::ConfigureSocket(router_);
+    RAYFARM_RETURN_IF_ERROR(OpenJournal());
     RAYFARM_RETURN_IF_ERROR(BindAndStartLocalWorkers());
     lastUsable_ = net::Clock::now();
     spdlog::info("farm: render {}: {} tiles of {} px, scene bundle {} ({} files)", Short(),
@@ -83,6 +90,77 @@ Status Coordinator::PrepareResultCheck() {
     }
     resultCheck_.emplace(layout_, settings_, scene->lights.size());
     return Status::Ok();
+}
+
+Status Coordinator::OpenJournal() {
+    const std::string& path = options_.journalPath;
+    if (path.empty()) {
+        if (options_.resume) return Status::Error("--resume needs a journal");
+        return Status::Ok();
+    }
+    const JournalHeader header = JournalHeaderOf(bundleHash_, settingsMessage_);
+    std::error_code ignored;
+    if (!options_.resume) {
+        if (std::filesystem::exists(path, ignored)) {
+            spdlog::warn("farm: render {}: replacing the journal {} of an earlier render (add "
+                         "--resume to continue it instead)",
+                         Short(), path);
+        }
+        Expected<JournalWriter> writer = JournalWriter::Create(path, header, kJournalSyncInterval);
+        if (!writer.ok()) return writer.status();
+        journal_.emplace(std::move(*writer));
+        return Status::Ok();
+    }
+    if (!std::filesystem::exists(path, ignored)) {
+        return Status::Error(path + ": no journal to resume from; render without --resume");
+    }
+    Expected<JournalContents> contents = ReadJournal(path);
+    if (!contents.ok()) {
+        return Status::Error(contents.status().message() +
+                             "; render without --resume to start over");
+    }
+    Expected<ReplayedTiles> replayed = ReplayJournal(path, *contents, header, assembler_);
+    if (!replayed.ok()) return replayed.status();
+    for (int index : replayed->tileIndices) book_.MarkDone(index);
+    tilesReused_ = int(replayed->tileIndices.size());
+    if (replayed->droppedBytes > 0) {
+        spdlog::warn("farm: render {}: {}: {} bytes after the last whole record dropped (a "
+                     "record torn by the crash); those tiles are rendered again",
+                     Short(), path, replayed->droppedBytes);
+    }
+    spdlog::info("farm: render {}: resuming from {}: {} of {} tiles reused", Short(), path,
+                 tilesReused_, layout_.tileCount());
+    Expected<JournalWriter> writer =
+        JournalWriter::Continue(path, *contents, kJournalSyncInterval);
+    if (!writer.ok()) return writer.status();
+    journal_.emplace(std::move(*writer));
+    return Status::Ok();
+}
+
+void Coordinator::Journal(const proto::TileResult& accepted) {
+    if (!journal_) return;
+    if (Status s = journal_->Append(accepted.SerializeAsString()); !s.ok()) {
+        // The image does not need the journal; only a resume after a crash would.
+        const std::string warning = s.message() + "; the render goes on without a journal";
+        spdlog::warn("farm: render {}: {}", Short(), warning);
+        warnings_.push_back(warning);
+        journal_.reset();
+    }
+}
+
+Status Coordinator::Stopped(int signal) {
+    const char* name = signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";
+    std::string message = "stopped by " + std::string(name) + " with " +
+                          std::to_string(assembler_.tilesDone()) + " of " +
+                          std::to_string(layout_.tileCount()) + " tiles done; workers released";
+    if (journal_) {
+        if (Status s = journal_->Sync(); !s.ok()) {
+            spdlog::warn("farm: render {}: {}", Short(), s.message());
+        }
+        message += "; " + journal_->path() +
+                   " keeps them: run the same command with --resume to continue";
+    }
+    return Status::Error(message);
 }
 
 Status Coordinator::BindAndStartLocalWorkers() {
@@ -125,6 +203,7 @@ Status Coordinator::BindAndStartLocalWorkers() {
 }
 
 Expected<FarmOutput> Coordinator::Run() {
+    const StopSignals stopSignals;
     Status status = Start();
     if (status.ok()) status = Loop();
     ReleaseAll();
@@ -165,6 +244,7 @@ FarmOutput Coordinator::Output() {
     out.backupWins = c.backupWins;
     out.tilesTimedOut = c.tilesTimedOut;
     out.resultsRejected = c.resultsRejected;
+    out.tilesReused = tilesReused_;
     out.warnings = warnings_;
     spdlog::info(
         "farm: render {}: {} tiles in {:.2f} s by {} workers; {:.1f} bytes/pixel on the wire",
@@ -180,6 +260,7 @@ Status Coordinator::Loop() {
         } catch (const zmq::error_t& e) {
             if (e.num() != EINTR) return Status::Error(std::string("farm: poll: ") + e.what());
         }
+        if (const int signal = StopSignals::Received()) return Stopped(signal);
         net::Incoming incoming;
         for (int i = 0; i < kMaxMessagesPerPoll && net::ReceiveFrom(router_, &incoming, &counters_);
              ++i) {

@@ -83,6 +83,14 @@ struct FarmOptions {
     // (many samples, big tiles), which can take minutes, still finishes.
     double tileTimeoutSeconds = 0;
 
+    // The journal of accepted tiles that lets a killed render continue (farm_journal.h):
+    // empty = none. Without `resume` a journal there is replaced.
+    std::string journalPath;
+    // Continue from journalPath: its tiles go into the image as they are, the rest is
+    // rendered. Errors when the journal is missing, of another scene or settings, or damaged
+    // before its tail.
+    bool resume = false;
+
     std::string previewPath;  // rewritten every few seconds when set (pending grey)
     double previewSeconds = 2;
     bool progressBar = true;  // on stderr: a bar on a tty, plain lines otherwise
@@ -109,6 +117,7 @@ struct FarmOutput {
     int backupWins = 0;                 // tiles whose backup copy finished first
     int tilesTimedOut = 0;              // copies given up at FarmOptions::tileTimeoutSeconds
     int resultsRejected = 0;            // forged or broken results; each blocked its worker
+    int tilesReused = 0;                // tiles taken from the journal (FarmOptions::resume)
     double busySeconds = 0;             // sum over workers: rendering thread-seconds
     std::vector<std::string> warnings;  // e.g. a worker of another build
 };
@@ -120,7 +129,9 @@ struct FarmOutput {
 // Errors (the coordinator-started workers are stopped first in every case): no usable worker
 // within workerTimeoutSeconds (naming refused workers and local workers that exited); a
 // worker that cannot load the scene bundle (its message); a tile that failed maxTileAttempts
-// times; an endpoint that cannot be bound; a missing worker binary.
+// times; an endpoint that cannot be bound; a missing worker binary; a journal that cannot be
+// written or resumed from; SIGINT or SIGTERM (StopSignals::Received() then names the signal;
+// the journal is synced and kept for --resume).
 Expected<FarmOutput> RenderOnFarm(const farm::SceneBundle& bundle,
                                   const render::RenderSettings& settings,
                                   const FarmOptions& options);

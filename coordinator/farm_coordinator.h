@@ -17,6 +17,7 @@
 #include "coordinator/farm.h"
 #include "coordinator/farm_processes.h"
 #include "coordinator/farm_progress.h"
+#include "coordinator/journal.h"
 #include "coordinator/tile_book.h"
 
 // The broker behind RenderOnFarm, shared by farm.cpp (start, loop, timers, output) and
@@ -54,6 +55,10 @@ private:
     // read from the bundle the workers get. A bundle that does not parse here fails the render.
     Status PrepareResultCheck();
     Status BindAndStartLocalWorkers();
+    // Creates the journal, or with --resume replays it into the image and the book.
+    Status OpenJournal();
+    void Journal(const proto::TileResult& accepted);
+    Status Stopped(int signal);
     Status Loop();
     // Answering messages (farm_messages.cpp).
     void HandleMessage(const net::Incoming& incoming);
@@ -113,6 +118,8 @@ private:
     net::Clock::time_point lastUsable_;
     int bundlesSent_ = 0;
     std::optional<Status> fatal_;
+    std::optional<JournalWriter> journal_;  // none without a journal path, or after an error
+    int tilesReused_ = 0;
 
     ProgressPrinter progress_;
     util::Stopwatch sinceProgress_;

@@ -169,6 +169,7 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
         return Status::Ok();
     }
     book_.Accept(worker.peer, key);
+    Journal(message);
     worker.stats.tiles += 1;
     worker.stats.rays += result->rays;
     worker.stats.busySeconds += result->seconds;
