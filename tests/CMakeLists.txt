@@ -54,3 +54,14 @@ if(security_test_sources)
                      LABELS "security")
     add_dependencies(security_test rayfarm-worker)
 endif()
+
+# The coordinator dies (kill -9, SIGTERM, a cut journal) and `rayfarm render --resume` must
+# finish the same image: tests/chaos_*_test.cpp, run against the real rayfarm and worker.
+file(GLOB chaos_test_sources CONFIGURE_DEPENDS chaos_*_test.cpp)
+if(chaos_test_sources)
+    rayfarm_add_test(chaos_test SOURCES ${chaos_test_sources} farm_test_util.cpp
+                     LIBS rayfarm::coordinator rayfarm::worker rayfarm::render rayfarm::scene rayfarm::image
+                          nlohmann_json::nlohmann_json
+                     LABELS "chaos")
+    add_dependencies(chaos_test rayfarm rayfarm-worker)
+endif()
