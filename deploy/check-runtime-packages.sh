@@ -7,8 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# libc6, libgcc-s1 and libstdc++6 are in every Debian image: apt itself links them.
-base=" libc6 libgcc-s1 libstdc++6 "
+# libc6, libgcc-s1, libstdc++6 and zlib1g are in every Debian image: apt and dpkg link them.
+base=" libc6 libgcc-s1 libstdc++6 zlib1g "
 readme=$(sed -n '/need the runtime libraries only/,/^```$/p' deploy/README.md |
          sed -n '/apt-get install/,/^```$/p' | tr -d '\\' | tr -s ' \n' '\n\n')
 docker=$(sed -n '/apt-get install/,/rm -rf/p' deploy/Dockerfile | tr -d '\\&' | tr -s ' \n' '\n\n')
