@@ -12,6 +12,7 @@
 
 #include "common/farm/convert.h"
 #include "common/farm/protocol.h"
+#include "common/farm/peer_text.h"
 #include "common/farm/tile_key.h"
 #include "common/net/framing.h"
 #include "common/net/heartbeat.h"
@@ -307,12 +308,20 @@ void Worker::Handle(const net::Incoming& incoming) {
     }
 }
 
+// The most jobs per render thread a worker asks for, whatever a coordinator says: a rogue
+// coordinator's credits_per_thread must neither overflow threads x credits nor make the worker
+// queue without bound. An honest coordinator asks for 2.
+constexpr int kMaxCreditsPerThread = 16;
+
 void Worker::HandleWelcome(const proto::Welcome& welcome) {
     welcomed_ = true;
-    workerId_ = welcome.worker_id();
+    // The coordinator's words are a peer's text: escaped and cut before any log line holds them.
+    workerId_ = farm::PeerText(welcome.worker_id(), 64);
     if (welcome.heartbeat_seconds() > 0) heartbeatSeconds_ = welcome.heartbeat_seconds();
     if (welcome.dead_after_seconds() > 0) deadAfterSeconds_ = welcome.dead_after_seconds();
-    if (welcome.credits_per_thread() > 0) creditsPerThread_ = welcome.credits_per_thread();
+    if (welcome.credits_per_thread() > 0) {
+        creditsPerThread_ = std::min(welcome.credits_per_thread(), kMaxCreditsPerThread);
+    }
     heartbeat_->SetInterval(heartbeatSeconds_);
     coordinator_->SetDeadAfter(deadAfterSeconds_);
     backoff_.Reset();
@@ -320,7 +329,7 @@ void Worker::HandleWelcome(const proto::Welcome& welcome) {
         spdlog::warn(
             "worker {}: coordinator build {} differs from this build {}; "
             "images may not be bit-identical",
-            workerId_, welcome.build_id(), farm::BuildId());
+            workerId_, farm::PeerText(welcome.build_id()), farm::BuildId());
     }
     spdlog::info("worker {}: joined the coordinator at {} ({} threads)", workerId_,
                  options_.connect, options_.threads);

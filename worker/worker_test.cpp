@@ -120,6 +120,18 @@ TEST_F(WorkerTest, SaysHelloAndGivesCreditsForEveryThreadOnceWelcomed) {
     EXPECT_EQ(Release(), kExitOk);
 }
 
+// A rogue coordinator's huge credits_per_thread would overflow threads x credits and let it
+// queue without bound: the worker asks for at most 16 jobs a thread.
+TEST_F(WorkerTest, CapsTheCreditsARogueCoordinatorAsksFor) {
+    StartWorker(3);
+    ASSERT_TRUE(Next().has_hello());
+    Welcome(1 << 30);
+    proto::Envelope credit = Next();
+    ASSERT_TRUE(credit.has_credit());
+    EXPECT_EQ(credit.credit().count(), 3 * 16);
+    EXPECT_EQ(Release(), kExitOk);
+}
+
 TEST_F(WorkerTest, FetchesABundleOnceAndAnswersEveryJobExactlyOnce) {
     const farm::SceneBundle bundle = testing::SphereBundle();
     const std::string hash = farm::BundleHash(bundle);
