@@ -1,11 +1,20 @@
 # The rayfarm command: one file per verb (render, compare, convert, trade, keygen), the
 # progress bar and the closing summary. The verbs parse flags and call the libraries; they
 # hold no rendering, farm or study logic of their own.
+# The render settings' flags are a library of their own so that a test can parse them exactly
+# as the command does (render_setting_flags_test.cpp).
+add_library(rayfarm_cli_setting_flags STATIC render_setting_flags.cpp)
+target_include_directories(rayfarm_cli_setting_flags PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(rayfarm_cli_setting_flags PUBLIC rayfarm::settings rayfarm::render
+                      rayfarm::scene CLI11::CLI11 PRIVATE rayfarm::warnings)
+rayfarm_add_test(cli_setting_flags_test SOURCES render_setting_flags_test.cpp
+                 LIBS rayfarm_cli_setting_flags rayfarm::net rayfarm::scene)
+
 file(GLOB rayfarm_cli_sources CONFIGURE_DEPENDS *.cpp)
-list(FILTER rayfarm_cli_sources EXCLUDE REGEX "_test\\.cpp$")
+list(FILTER rayfarm_cli_sources EXCLUDE REGEX "(_test|render_setting_flags)\\.cpp$")
 add_executable(rayfarm ${rayfarm_cli_sources})
-target_link_libraries(rayfarm PRIVATE rayfarm::coordinator rayfarm::trade rayfarm::net
-                      rayfarm::render rayfarm::scene rayfarm::image rayfarm::util CLI11::CLI11
-                      nlohmann_json::nlohmann_json rayfarm::warnings)
+target_link_libraries(rayfarm PRIVATE rayfarm_cli_setting_flags rayfarm::coordinator
+                      rayfarm::trade rayfarm::net rayfarm::render rayfarm::scene rayfarm::image
+                      rayfarm::util CLI11::CLI11 nlohmann_json::nlohmann_json rayfarm::warnings)
 target_compile_definitions(rayfarm PRIVATE RAYFARM_VERSION="${PROJECT_VERSION}"
                            RAYFARM_GIT_REV="${RAYFARM_GIT_REV}")

@@ -16,6 +16,7 @@
 #include "cli/cli_progress.h"
 #include "cli/cli_stats.h"
 #include "cli/commands.h"
+#include "cli/render_setting_flags.h"
 #include "coordinator/farm.h"
 #include "coordinator/farm_journal.h"
 #include "coordinator/stop_signals.h"
@@ -26,15 +27,10 @@ namespace {
 struct RenderFlags {
     std::string scene;
     std::string output;
-    std::optional<int> spp, width, height, maxDepth, lightSamples;
+    RenderSettingFlags settings;
     int threads = 0;
-    uint64_t seed = 0;
-    int tile = 32;
     std::string stats;
     std::string format;
-    std::string filter = "gaussian";
-    float sigma = 0.5f;
-    float minContribution = 1.0f / 512.0f;
     std::string transfer = "srgb";
     bool quiet = false;
     // The farm.
@@ -70,21 +66,6 @@ Status CheckOutputPath(const std::string& path) {
         return Status::Error(path + ": folder '" + folder.string() + "' does not exist");
     }
     return Status::Ok();
-}
-
-render::RenderSettings MergeSettings(const RenderFlags& f, const scene::ImageSettings& image) {
-    render::RenderSettings s;
-    s.width = f.width.value_or(image.width.value_or(640));
-    s.height = f.height.value_or(image.height.value_or(480));
-    s.samplesPerAxis = f.spp.value_or(image.samples.value_or(4));
-    s.maxDepth = f.maxDepth.value_or(image.maxDepth.value_or(8));
-    s.lightSamples = f.lightSamples.value_or(image.lightSamples.value_or(1));
-    s.seed = f.seed;
-    s.tileSize = f.tile;
-    s.filter = f.filter == "box" ? render::FilterKind::kBox : render::FilterKind::kGaussian;
-    s.filterSigma = f.sigma;
-    s.minContribution = f.minContribution;
-    return s;
 }
 
 nlohmann::json FarmJson(const coordinator::FarmOutput& out) {
@@ -130,7 +111,7 @@ int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return 2;
     }
-    settings = MergeSettings(flags, loaded->image);
+    settings = MergeSettings(flags.settings, loaded->image);
     report.geometry = render::WorldGeometryStats(loaded->world);
     report.setupSeconds = setupClock.Seconds();
     const int threads =
@@ -158,7 +139,7 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
         std::fprintf(stderr, "%s\n", read.status().message().c_str());
         return 2;
     }
-    settings = MergeSettings(flags, read->image);
+    settings = MergeSettings(flags.settings, read->image);
     report.sceneCounts = read->counts;
     report.setupSeconds = setupClock.Seconds();
     coordinator::FarmOptions options;
@@ -255,34 +236,9 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("scene", flags->scene, "scene file (.sdl, or .nff)")->required()->check(CLI::ExistingFile);
     cmd->add_option("-o,--output", flags->output, "output image; format by extension: .png .jpg .tif .exr .hdr")
         ->required();
-    cmd->add_option("--spp", flags->spp, "N for an NxN jittered grid of samples per pixel (default: the scene's, else 4)")
-        ->check(CLI::Range(1, 64));
-    cmd->add_option("--width", flags->width, "image width in pixels (default: the scene's, else 640)")
-        ->check(CLI::Range(1, 16384));
-    cmd->add_option("--height", flags->height, "image height in pixels (default: the scene's, else 480)")
-        ->check(CLI::Range(1, 16384));
+    AddRenderSettingFlags(*cmd, flags->settings);
     cmd->add_option("--threads", flags->threads, "render threads in this process (default: every core)")
         ->check(CLI::Range(1, 1024));
-    cmd->add_option("--seed", flags->seed, "root of every random number")->capture_default_str();
-    cmd->add_option("--tile", flags->tile, "tile side in pixels (never changes the image)")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 4096));
-    cmd->add_option("--max-depth", flags->maxDepth,
-                    "longest ray tree, the eye ray being depth 1 (default: the scene's, else 8)")
-        ->check(CLI::Range(0, 64));
-    cmd->add_option("--light-samples", flags->lightSamples,
-                    "stratified shadow rays per spherical light per sample (default: the scene's, else 1)")
-        ->check(CLI::Range(1, 256));
-    cmd->add_option("--filter", flags->filter, "reconstruction filter: gaussian (2-pixel support) or box")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"gaussian", "box"}));
-    cmd->add_option("--sigma", flags->sigma, "Gaussian filter standard deviation in pixels")
-        ->capture_default_str()
-        ->check(CLI::Range(0.05f, 4.0f));
-    cmd->add_option("--min-contribution", flags->minContribution,
-                    "skip reflection/refraction rays whose weight is below this")
-        ->capture_default_str()
-        ->check(CLI::Range(0.0f, 1.0f));
     cmd->add_option("--transfer", flags->transfer,
                     "8/16-bit outputs: srgb (display-ready) or linear; float outputs stay linear")
         ->capture_default_str()

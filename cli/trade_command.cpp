@@ -1,12 +1,15 @@
 // `rayfarm trade SCENE`: the flags of the speed-accuracy study (trade/study.h, docs/trade.md).
 #include <memory>
 
+#include "common/settings/setting_table.h"
 #include "cli/commands.h"
 #include "trade/study.h"
 
 namespace rayfarm::cli {
 
 void RegisterTradeCommand(CLI::App& app, int& exitCode) {
+    // The study's own floor of 8 pixels a side; the upper limits are the table's.
+    constexpr int kMinSide = 8;
     auto flags = std::make_shared<trade::StudyOptions>();
     CLI::App* cmd = app.add_subcommand(
         "trade",
@@ -27,10 +30,10 @@ void RegisterTradeCommand(CLI::App& app, int& exitCode) {
                     "name the cheapest setting reaching this PSNR in dB (exit 3 if none does)");
     cmd->add_option("--width", flags->width, "image width")
         ->capture_default_str()
-        ->check(CLI::Range(8, 16384));
+        ->check(CLI::Range(kMinSide, settings::kWidth.max));
     cmd->add_option("--height", flags->height, "image height")
         ->capture_default_str()
-        ->check(CLI::Range(8, 16384));
+        ->check(CLI::Range(kMinSide, settings::kHeight.max));
     cmd->add_option("--repeats", flags->repeats, "renders per setting; the time is their median")
         ->capture_default_str()
         ->check(CLI::Range(1, 100));
@@ -40,14 +43,14 @@ void RegisterTradeCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--ref-spp", flags->reference.samplesPerAxis,
                     "N of the reference's NxN samples per pixel")
         ->capture_default_str()
-        ->check(CLI::Range(1, 64));
+        ->check(CLI::Range(settings::kSamplesPerAxis.min, settings::kSamplesPerAxis.max));
     cmd->add_option("--ref-light-samples", flags->reference.lightSamples,
                     "shadow rays per light per sample in the reference")
         ->capture_default_str()
-        ->check(CLI::Range(1, 256));
+        ->check(CLI::Range(settings::kLightSamples.min, settings::kLightSamples.max));
     cmd->add_option("--ref-depth", flags->reference.maxDepth, "depth limit of the reference")
         ->capture_default_str()
-        ->check(CLI::Range(1, 64));
+        ->check(CLI::Range(1, settings::kMaxDepth.max));  // a black reference measures nothing
     cmd->add_option("--max-spp", flags->maxSpp, "largest N of the NxN samples swept")
         ->capture_default_str()
         ->check(CLI::Range(1, 16));

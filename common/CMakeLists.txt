@@ -1,4 +1,5 @@
 add_subdirectory(util)
+add_subdirectory(settings)
 add_subdirectory(geometry)
 add_subdirectory(image)
 add_subdirectory(render)

@@ -3,6 +3,9 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <sstream>
+
+#include "common/settings/setting_table.h"
 
 namespace rayfarm::farm {
 namespace {
@@ -10,18 +13,18 @@ namespace {
 static_assert(sizeof(Color) == 3 * sizeof(float), "Color must be three packed floats");
 static_assert(sizeof(float) == sizeof(uint32_t));
 
-// Limits on what a job may ask for. Generous for real renders, small enough that a corrupted
-// or hostile message cannot make a worker allocate terabytes.
-constexpr int kMaxImageSide = 1 << 16;
-constexpr int64_t kMaxImagePixels = int64_t(1) << 28;
-constexpr int kMaxSamplesPerAxis = 64;
-constexpr int kMaxDepth = 1000;
-constexpr int kMaxLightSamples = 4096;
-constexpr int kMaxTileSize = 1 << 16;
+// A job may ask for exactly what the command line and a scene file may: the limits are the
+// one table's (common/settings/setting_table.h), whose largest frame also keeps a corrupted or
+// hostile message from making a worker allocate more than 2^28 pixels.
+static_assert(int64_t(settings::kWidth.max) * settings::kHeight.max <= int64_t(1) << 28);
 
-Status OutOfRange(const char* field, double value) {
-    return Status::Error(std::string("render settings: ") + field + " = " + std::to_string(value) +
-                         " is out of range");
+template <typename T>
+Status CheckSetting(const settings::Setting<T>& setting, T value) {
+    if (setting.Admits(value)) return Status::Ok();
+    std::ostringstream out;
+    out << "render settings: " << setting.wireField << " = " << value << " is out of range ["
+        << setting.min << ", " << setting.max << "]";
+    return Status::Error(out.str());
 }
 
 }  // namespace
@@ -41,34 +44,20 @@ void ToProto(const render::RenderSettings& s, proto::RenderSettings* out) {
 }
 
 Expected<render::RenderSettings> FromProto(const proto::RenderSettings& in) {
-    render::RenderSettings s;
-    if (in.width() < 1 || in.width() > kMaxImageSide) return OutOfRange("width", in.width());
-    if (in.height() < 1 || in.height() > kMaxImageSide) return OutOfRange("height", in.height());
-    if (int64_t(in.width()) * in.height() > kMaxImagePixels) {
-        return OutOfRange("width * height", double(in.width()) * in.height());
-    }
-    if (in.samples_per_axis() < 1 || in.samples_per_axis() > kMaxSamplesPerAxis) {
-        return OutOfRange("samples_per_axis", in.samples_per_axis());
-    }
-    if (in.max_depth() < 0 || in.max_depth() > kMaxDepth) {
-        return OutOfRange("max_depth", in.max_depth());
-    }
-    if (in.light_samples() < 0 || in.light_samples() > kMaxLightSamples) {
-        return OutOfRange("light_samples", in.light_samples());
-    }
+    RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kWidth, in.width()));
+    RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kHeight, in.height()));
+    RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kSamplesPerAxis, in.samples_per_axis()));
+    RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kMaxDepth, in.max_depth()));
+    RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kLightSamples, in.light_samples()));
     if (in.filter() != proto::FILTER_GAUSSIAN && in.filter() != proto::FILTER_BOX) {
-        return OutOfRange("filter", in.filter());
+        return Status::Error("render settings: filter = " + std::to_string(in.filter()) +
+                             " is not a known filter");
     }
-    if (in.filter() == proto::FILTER_GAUSSIAN &&
-        !(std::isfinite(in.filter_sigma()) && in.filter_sigma() > 0)) {
-        return OutOfRange("filter_sigma", in.filter_sigma());
-    }
-    if (!(std::isfinite(in.min_contribution()) && in.min_contribution() >= 0)) {
-        return OutOfRange("min_contribution", in.min_contribution());
-    }
-    if (in.tile_size() < 1 || in.tile_size() > kMaxTileSize) {
-        return OutOfRange("tile_size", in.tile_size());
-    }
+    // Checked for the box filter too, which ignores it: the command line never sends another.
+    RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kFilterSigma, in.filter_sigma()));
+    RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kMinContribution, in.min_contribution()));
+    RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kTileSize, in.tile_size()));
+    render::RenderSettings s;
     s.width = in.width();
     s.height = in.height();
     s.samplesPerAxis = in.samples_per_axis();

@@ -1,6 +1,6 @@
 # Shapes, BVH, textures, camera, sampler, filter, integrator, tiles and their assembly. The
 # tracer knows no scene format: it does not link rayfarm::scene, which builds worlds for it.
-rayfarm_add_library(render DEPS rayfarm::image rayfarm::util rayfarm::geometry)
+rayfarm_add_library(render DEPS rayfarm::settings rayfarm::image rayfarm::util rayfarm::geometry)
 # The tracer's hot loops. -O3 and -fno-math-errno change no value (nothing reads errno after a
 # math function; without it a square root is the one correctly rounded instruction, which -O3
 # may then vectorise, as for a pixel's camera rays), so images stay bit for bit the same; they

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <string>
 
+#include "common/settings/setting_table.h"
+
 namespace rayfarm::render {
 
 enum class FilterKind { kGaussian, kBox };
@@ -11,16 +13,20 @@ enum class FilterKind { kGaussian, kBox };
 // scene and the same RenderSettings produce the same image, whatever threads, tiles or workers.
 // (Tile size is here because the farm ships it, but it never changes the image.)
 struct RenderSettings {
-    int width = 640;
-    int height = 480;
-    int samplesPerAxis = 4;   // N: an NxN jittered grid of camera samples per pixel
-    uint64_t seed = 0;        // the root of every random number
-    int maxDepth = 8;         // longest ray tree, the eye ray being depth 1
-    int lightSamples = 1;     // shadow rays per spherical light per camera sample
-    FilterKind filter = FilterKind::kGaussian;
-    float filterSigma = 0.5f;          // Gaussian standard deviation, in pixels
-    float minContribution = 1.0f / 512.0f;  // secondary rays weighted less than this are skipped
-    int tileSize = 32;        // pixels per tile side
+    // Defaults, limits and help: common/settings/setting_table.h.
+    int width = settings::kWidth.byDefault;
+    int height = settings::kHeight.byDefault;
+    // N: an NxN jittered grid of camera samples per pixel
+    int samplesPerAxis = settings::kSamplesPerAxis.byDefault;
+    uint64_t seed = settings::kSeed.byDefault;     // the root of every random number
+    int maxDepth = settings::kMaxDepth.byDefault;  // longest ray tree, the eye ray being depth 1
+    // shadow rays per spherical light per camera sample
+    int lightSamples = settings::kLightSamples.byDefault;
+    FilterKind filter = FilterKind::kGaussian;  // settings::kFilter.byDefault
+    float filterSigma = settings::kFilterSigma.byDefault;  // Gaussian standard deviation, pixels
+    // secondary rays weighted less than this are skipped
+    float minContribution = settings::kMinContribution.byDefault;
+    int tileSize = settings::kTileSize.byDefault;  // pixels per tile side
 
     // A one-line human summary, also stored in image metadata.
     std::string Describe() const;

@@ -13,15 +13,12 @@
 #include "common/scene/obj_loader.h"
 #include "common/scene/sdl_tokenizer.h"
 #include "common/scene/suggest.h"
+#include "common/settings/setting_table.h"
 
 namespace rayfarm::scene {
 namespace {
 
 constexpr size_t kMaxIncludeDepth = 32;
-constexpr int kMaxImageSide = 16384;
-constexpr int kMaxSamples = 64;  // N of the N x N grid
-constexpr int kMaxDepth = 64;
-constexpr int kMaxLightSamples = 64;
 
 std::string LocText(const FileLoc& loc) {
     return loc.file + ":" + std::to_string(loc.line) + ":" + std::to_string(loc.column);
@@ -87,10 +84,25 @@ constexpr std::array kCameraParams{
     ParamSpec{"up", ParamType::kNumbers, 3},
     ParamSpec{"fov", ParamType::kNumbers, 1},
 };
+// The render settings a scene may carry, each with its field; their limits are the command
+// line's and the wire's (common/settings/setting_table.h).
+struct ImageField {
+    const settings::Setting<int>* setting;
+    std::optional<int> ImageSettings::*field;
+};
+constexpr std::array kImageFields{
+    ImageField{&settings::kWidth, &ImageSettings::width},
+    ImageField{&settings::kHeight, &ImageSettings::height},
+    ImageField{&settings::kSamplesPerAxis, &ImageSettings::samples},
+    ImageField{&settings::kMaxDepth, &ImageSettings::maxDepth},
+    ImageField{&settings::kLightSamples, &ImageSettings::lightSamples},
+};
 constexpr std::array kImageParams{
-    ParamSpec{"width", ParamType::kInteger},         ParamSpec{"height", ParamType::kInteger},
-    ParamSpec{"samples", ParamType::kInteger},       ParamSpec{"max_depth", ParamType::kInteger},
-    ParamSpec{"light_samples", ParamType::kInteger},
+    ParamSpec{settings::kWidth.sceneKey, ParamType::kInteger},
+    ParamSpec{settings::kHeight.sceneKey, ParamType::kInteger},
+    ParamSpec{settings::kSamplesPerAxis.sceneKey, ParamType::kInteger},
+    ParamSpec{settings::kMaxDepth.sceneKey, ParamType::kInteger},
+    ParamSpec{settings::kLightSamples.sceneKey, ParamType::kInteger},
 };
 constexpr std::array kMaterialParams{
     ParamSpec{"ka", ParamType::kOneOrThree},
@@ -561,18 +573,13 @@ private:
         Params params;
         RAYFARM_RETURN_IF_ERROR(ParseBlock(keyword, kImageParams, params));
         ImageSettings& image = state_.scene.image;
-        auto take = [&](const char* name, int high, std::optional<int>& out) -> Status {
-            const ParamValue* v = params.Find(name);
-            if (v == nullptr) return Status::Ok();
-            RAYFARM_RETURN_IF_ERROR(CheckRange(*v, name, 1, false, high, false));
-            out = static_cast<int>(v->number());
-            return Status::Ok();
-        };
-        RAYFARM_RETURN_IF_ERROR(take("width", kMaxImageSide, image.width));
-        RAYFARM_RETURN_IF_ERROR(take("height", kMaxImageSide, image.height));
-        RAYFARM_RETURN_IF_ERROR(take("samples", kMaxSamples, image.samples));
-        RAYFARM_RETURN_IF_ERROR(take("max_depth", kMaxDepth, image.maxDepth));
-        RAYFARM_RETURN_IF_ERROR(take("light_samples", kMaxLightSamples, image.lightSamples));
+        for (const ImageField& f : kImageFields) {
+            const ParamValue* v = params.Find(f.setting->sceneKey);
+            if (v == nullptr) continue;
+            RAYFARM_RETURN_IF_ERROR(CheckRange(*v, f.setting->sceneKey, f.setting->min, false,
+                                               f.setting->max, false));
+            image.*f.field = static_cast<int>(v->number());
+        }
         return Status::Ok();
     }
 

@@ -1,0 +1,93 @@
+#include "cli/render_setting_flags.h"
+
+#include <charconv>
+#include <sstream>
+#include <type_traits>
+
+namespace rayfarm::cli {
+namespace {
+
+template <typename T>
+std::string NumberText(T value) {
+    std::ostringstream out;
+    out << value;
+    return out.str();
+}
+
+// The table's own test of a value, worded as CLI11's Range words it. Not CLI::Range itself:
+// that lets "nan" through a float range (no comparison with NaN is true), which the wire
+// check would then refuse.
+template <typename T>
+CLI::Validator InRange(const settings::Setting<T>& setting) {
+    const std::string range = NumberText(setting.min) + " to " + NumberText(setting.max);
+    return CLI::Validator(
+        [setting, range](std::string& input) -> std::string {
+            T value{};
+            const char* end = input.data() + input.size();
+            const auto [stop, error] = std::from_chars(input.data(), end, value);
+            if (error != std::errc() || stop != end || !setting.Admits(value)) {
+                return "Value " + input + " not in range " + range;
+            }
+            return std::string();
+        },
+        std::string(std::is_integral_v<T> ? "INT" : "FLOAT") + " in [" + NumberText(setting.min) +
+            " - " + NumberText(setting.max) + "]");
+}
+
+template <typename T>
+std::string Flag(const settings::Setting<T>& setting) {
+    return std::string("--") + setting.flag;
+}
+
+// A setting a scene may carry: unset, the scene's value counts, so the help names both.
+void AddSceneSetting(CLI::App& cmd, const settings::Setting<int>& setting,
+                     std::optional<int>& target) {
+    const std::string help = std::string(setting.help) + " (default: the scene's, else " +
+                             std::to_string(setting.byDefault) + ")";
+    cmd.add_option(Flag(setting), target, help)->check(InRange(setting));
+}
+
+template <typename T>
+void AddSetting(CLI::App& cmd, const settings::Setting<T>& setting, T& target) {
+    cmd.add_option(Flag(setting), target, setting.help)
+        ->capture_default_str()
+        ->check(InRange(setting));
+}
+
+}  // namespace
+
+void AddRenderSettingFlags(CLI::App& cmd, RenderSettingFlags& flags) {
+    AddSceneSetting(cmd, settings::kSamplesPerAxis, flags.spp);
+    AddSceneSetting(cmd, settings::kWidth, flags.width);
+    AddSceneSetting(cmd, settings::kHeight, flags.height);
+    // Every seed is a seed: no range to check.
+    cmd.add_option(Flag(settings::kSeed), flags.seed, settings::kSeed.help)->capture_default_str();
+    AddSetting(cmd, settings::kTileSize, flags.tile);
+    AddSceneSetting(cmd, settings::kMaxDepth, flags.maxDepth);
+    AddSceneSetting(cmd, settings::kLightSamples, flags.lightSamples);
+    const auto& filters = settings::kFilter.names;
+    cmd.add_option(std::string("--") + settings::kFilter.flag, flags.filter, settings::kFilter.help)
+        ->capture_default_str()
+        ->check(CLI::IsMember({filters[0], filters[1]}));
+    AddSetting(cmd, settings::kFilterSigma, flags.sigma);
+    AddSetting(cmd, settings::kMinContribution, flags.minContribution);
+}
+
+render::RenderSettings MergeSettings(const RenderSettingFlags& flags,
+                                     const scene::ImageSettings& scene) {
+    render::RenderSettings s;  // the table's defaults
+    s.width = flags.width.value_or(scene.width.value_or(s.width));
+    s.height = flags.height.value_or(scene.height.value_or(s.height));
+    s.samplesPerAxis = flags.spp.value_or(scene.samples.value_or(s.samplesPerAxis));
+    s.maxDepth = flags.maxDepth.value_or(scene.maxDepth.value_or(s.maxDepth));
+    s.lightSamples = flags.lightSamples.value_or(scene.lightSamples.value_or(s.lightSamples));
+    s.seed = flags.seed;
+    s.tileSize = flags.tile;
+    s.filter = flags.filter == settings::kFilter.names[1] ? render::FilterKind::kBox
+                                                          : render::FilterKind::kGaussian;
+    s.filterSigma = flags.sigma;
+    s.minContribution = flags.minContribution;
+    return s;
+}
+
+}  // namespace rayfarm::cli
