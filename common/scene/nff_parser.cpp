@@ -11,6 +11,7 @@
 #include "common/scene/file_loc.h"
 #include "common/scene/nff_tokenizer.h"
 #include "common/scene/polygon_triangulation.h"
+#include "common/settings/setting_table.h"
 
 // How NFF (NFF.TXT and the README of Eric Haines' SPD 3.14) maps onto a Scene:
 //
@@ -176,6 +177,18 @@ private:
         return Status::Ok();
     }
 
+    // A side of the image within the limits the command line and the farm hold it to.
+    Status ReadImageSide(std::string_view what, const settings::Setting<int>& setting,
+                         int& value) {
+        NffToken token;
+        RAYFARM_RETURN_IF_ERROR(ReadCount(what, setting.min, value, &token));
+        if (value > setting.max) {
+            return Unexpected(token, std::string(what) + " (an integer <= " +
+                                         std::to_string(setting.max) + ")");
+        }
+        return Status::Ok();
+    }
+
     // --- directives ---------------------------------------------------------------------
 
     Status ParseView(const NffToken& directive) {
@@ -218,8 +231,9 @@ private:
             } else if (slot == &hither || slot == &yon) {
                 RAYFARM_RETURN_IF_ERROR(ReadNumber("a clipping distance", Range::kAny, ignored));
             } else {
-                RAYFARM_RETURN_IF_ERROR(ReadCount("an image width", 1, width));
-                RAYFARM_RETURN_IF_ERROR(ReadCount("an image height", 1, height));
+                RAYFARM_RETURN_IF_ERROR(ReadImageSide("an image width", settings::kWidth, width));
+                RAYFARM_RETURN_IF_ERROR(
+                    ReadImageSide("an image height", settings::kHeight, height));
             }
         }
         const std::pair<const std::optional<NffToken>*, const char*> required[] = {

@@ -283,6 +283,9 @@ TEST(NffParser, ErrorsNameFileLineAndColumn) {
               "e.nff:1:38: error: expected a view angle in degrees (in (0, 180)), got '180'");
     EXPECT_EQ(ParseError("v from 0 0 5 at 0 0 0 up 0 1 0 angle 45 resolution 0 512\n"),
               "e.nff:1:52: error: expected an image width (an integer >= 1), got '0'");
+    // The command line's and the farm's limit (common/settings/setting_table.h).
+    EXPECT_EQ(ParseError("v from 0 0 5 at 0 0 0 up 0 1 0 angle 45 resolution 512 16385\n"),
+              "e.nff:1:56: error: expected an image height (an integer <= 16384), got '16385'");
     EXPECT_EQ(ParseError("v from 0 0 5 at 0 0 0 up 0 1 0\ns 0 0 0 1\n"),
               "e.nff:2:1: error: expected 'angle' in the viewpoint that began at 1:1, got 's'");
     EXPECT_EQ(ParseError("v from 0 0 5 from 0 0 5\n"),

@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 #include "common/scene/scene.h"
+#include "common/settings/setting_table.h"
 
 namespace rayfarm::fuzz {
 
@@ -38,9 +40,17 @@ inline void RequireValidScene(const scene::Scene& s) {
     auto requireMaterial = [&](uint32_t m) { Require(m < materialCount, "material index"); };
     Require(Finite(s.camera.eye) && Finite(s.camera.lookAt) && Finite(s.camera.up), "camera");
     Require(std::isfinite(s.camera.verticalFovDegrees), "camera fov");
-    for (const auto* value : {&s.image.width, &s.image.height, &s.image.samples,
-                              &s.image.maxDepth, &s.image.lightSamples}) {
-        Require(!value->has_value() || **value > 0, "image settings positive");
+    // The limits the command line and the farm hold each setting to (a max depth of 0 renders
+    // black, so it is not refused).
+    const std::pair<const std::optional<int>*, const settings::Setting<int>*> image[] = {
+        {&s.image.width, &settings::kWidth},
+        {&s.image.height, &settings::kHeight},
+        {&s.image.samples, &settings::kSamplesPerAxis},
+        {&s.image.maxDepth, &settings::kMaxDepth},
+        {&s.image.lightSamples, &settings::kLightSamples}};
+    for (const auto& [value, setting] : image) {
+        Require(!value->has_value() || setting->Admits(**value),
+                std::string("image ") + setting->sceneKey + " within the settings table's limits");
     }
     Require(Finite(s.background) && Finite(s.ambient), "background and ambient");
     for (const scene::Material& m : s.materials) {
