@@ -8,7 +8,7 @@ target_include_directories(rayfarm_cli_setting_flags PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rayfarm_cli_setting_flags PUBLIC rayfarm::settings rayfarm::render
                       rayfarm::scene CLI11::CLI11 PRIVATE rayfarm::warnings)
 rayfarm_add_test(cli_setting_flags_test SOURCES render_setting_flags_test.cpp
-                 LIBS rayfarm_cli_setting_flags rayfarm::net rayfarm::scene)
+                 LIBS rayfarm_cli_setting_flags rayfarm::farm rayfarm::scene)
 
 file(GLOB rayfarm_cli_sources CONFIGURE_DEPENDS *.cpp)
 list(FILTER rayfarm_cli_sources EXCLUDE REGEX "(_test|render_setting_flags)\\.cpp$")

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "common/net/convert.h"
+#include "common/farm/convert.h"
 #include "common/scene/file_source.h"
 #include "common/scene/sdl_parser.h"
 
@@ -41,7 +41,7 @@ bool SdlAdmits(const char* key, const std::string& value) {
 // The wire check's answer on a job whose settings are the defaults but for `field`.
 Expected<render::RenderSettings> FromWire(const char* field, double value) {
     proto::RenderSettings wire;
-    net::ToProto(render::RenderSettings{}, &wire);
+    farm::ToProto(render::RenderSettings{}, &wire);
     const auto* descriptor = wire.GetDescriptor()->FindFieldByName(field);
     EXPECT_NE(descriptor, nullptr) << field;
     if (descriptor == nullptr) return Status::Error("no such field");
@@ -51,7 +51,7 @@ Expected<render::RenderSettings> FromWire(const char* field, double value) {
     } else {
         reflection->SetInt32(&wire, descriptor, int32_t(value));
     }
-    return net::FromProto(wire);
+    return farm::FromProto(wire);
 }
 
 TEST(SettingLimits, EveryIntegerLimitHoldsOnTheCommandLineInSdlAndOnTheWire) {
