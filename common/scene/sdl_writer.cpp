@@ -5,6 +5,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -54,44 +55,37 @@ public:
         WriteMaterials();
         for (const Light& light : scene_.lights) {
             // Ip = color * intensity: writing Ip as the colour with intensity 1 is exact.
-            text_ += "light { center";
-            Numbers(light.center);
-            text_ += " radius ";
-            Number(light.radius);
-            text_ += " color";
-            Numbers(light.intensity);
-            text_ += " intensity 1 }\n";
+            Open("light");
+            Field("center", light.center);
+            Field("radius", light.radius);
+            Field("color", light.intensity);
+            Field("intensity", 1.0);
+            Close();
         }
         for (const Sphere& sphere : scene_.spheres) {
-            text_ += "sphere { center";
-            Numbers(sphere.center);
-            text_ += " radius ";
-            Number(sphere.radius);
+            Open("sphere");
+            Field("center", sphere.center);
+            Field("radius", sphere.radius);
             MaterialRef(sphere.material);
-            text_ += " }\n";
+            Close();
         }
         for (const Plane& plane : scene_.planes) {
-            text_ += "plane { point";
-            Numbers(plane.point);
-            text_ += " normal";
-            Numbers(plane.normal);
-            text_ += " u_axis";
-            Numbers(plane.uAxis);
+            Open("plane");
+            Field("point", plane.point);
+            Field("normal", plane.normal);
+            Field("u_axis", plane.uAxis);
             MaterialRef(plane.material);
-            text_ += " }\n";
+            Close();
         }
         for (const Mesh& mesh : scene_.meshes) WriteMesh(mesh);
         for (const Cone& cone : scene_.cones) {
-            text_ += "cone { base";
-            Numbers(cone.base);
-            text_ += " base_radius ";
-            Number(cone.baseRadius);
-            text_ += " apex";
-            Numbers(cone.apex);
-            text_ += " apex_radius ";
-            Number(cone.apexRadius);
+            Open("cone");
+            Field("base", cone.base);
+            Field("base_radius", cone.baseRadius);
+            Field("apex", cone.apex);
+            Field("apex_radius", cone.apexRadius);
             MaterialRef(cone.material);
-            text_ += " }\n";
+            Close();
         }
         out.write(text_.data(), std::streamsize(text_.size()));
     }
@@ -108,6 +102,30 @@ private:
         for (int i = 0; i < 3; ++i) {
             text_ += ' ';
             Number(v[i]);
+        }
+    }
+    void Numbers(const Vec2d& v) {
+        for (int i = 0; i < 2; ++i) {
+            text_ += ' ';
+            Number(v[i]);
+        }
+    }
+    // `keyword {` ... ` }`: one block a line.
+    void Open(const char* keyword) {
+        text_ += keyword;
+        text_ += " {";
+    }
+    void Close() { text_ += " }\n"; }
+    // ` key value`: one parameter of a block.
+    template <typename Value>
+    void Field(const char* key, const Value& value) {
+        text_ += ' ';
+        text_ += key;
+        if constexpr (std::is_arithmetic_v<Value>) {
+            text_ += ' ';
+            Number(double(value));
+        } else {
+            Numbers(value);
         }
     }
     // A colour parameter: one number for grey, three otherwise.
@@ -132,15 +150,12 @@ private:
 
     void WriteCamera() {
         const Camera& camera = scene_.camera;
-        text_ += "camera { eye";
-        Numbers(camera.eye);
-        text_ += " look_at";
-        Numbers(camera.lookAt);
-        text_ += " up";
-        Numbers(camera.up);
-        text_ += " fov ";
-        Number(camera.verticalFovDegrees);
-        text_ += " }\n";
+        Open("camera");
+        Field("eye", camera.eye);
+        Field("look_at", camera.lookAt);
+        Field("up", camera.up);
+        Field("fov", camera.verticalFovDegrees);
+        Close();
     }
 
     void WriteImage() {
@@ -188,30 +203,20 @@ private:
             Color("ka", m.ka);
             Color("kd", m.kd);
             Color("ks", m.ks);
-            text_ += " phong ";
-            Number(m.phongExponent);
+            Field("phong", m.phongExponent);
             Color("reflect", m.reflectivity);
             Color("transparency", m.transparency);
-            text_ += " ior ";
-            Number(m.ior);
-            text_ += " gloss ";
-            Number(m.gloss);
-            text_ += " translucency ";
-            Number(m.translucency);
+            Field("ior", m.ior);
+            Field("gloss", m.gloss);
+            Field("translucency", m.translucency);
             text_ += m.twoSided ? " two_sided true" : " two_sided false";
             if (m.texture) {
                 text_ += " texture ";
                 Quoted(m.texture->path);
                 text_ += m.texture->wrap == TextureWrap::kClamp ? " texture_wrap clamp"
                                                                 : " texture_wrap repeat";
-                text_ += " texture_scale ";
-                Number(m.texture->scale.x);
-                text_ += ' ';
-                Number(m.texture->scale.y);
-                text_ += " texture_offset ";
-                Number(m.texture->offset.x);
-                text_ += ' ';
-                Number(m.texture->offset.y);
+                Field("texture_scale", m.texture->scale);
+                Field("texture_offset", m.texture->offset);
             }
             text_ += " }\n";
         }
@@ -230,7 +235,8 @@ private:
         const bool hasUvs = mesh.uvs.size() == mesh.positions.size();
         for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
             const uint32_t corners[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
-            text_ += "triangle { vertices";
+            Open("triangle");
+            text_ += " vertices";
             for (uint32_t c : corners) Numbers(mesh.positions[c]);
             if (hasNormals) {
                 text_ += " normals";
@@ -238,15 +244,10 @@ private:
             }
             if (hasUvs) {
                 text_ += " uvs";
-                for (uint32_t c : corners) {
-                    text_ += ' ';
-                    Number(mesh.uvs[c].x);
-                    text_ += ' ';
-                    Number(mesh.uvs[c].y);
-                }
+                for (uint32_t c : corners) Numbers(mesh.uvs[c]);
             }
             MaterialRef(mesh.material);
-            text_ += " }\n";
+            Close();
         }
     }
 
