@@ -191,53 +191,70 @@ private:
 
     // --- directives ---------------------------------------------------------------------
 
+    // The lines of one viewpoint 'v', each given at most once, with where they were.
+    struct ViewLines {
+        std::optional<NffToken> from, at, up, angle, hither, yon, resolution;
+        double angleDegrees = 0;
+        int width = 0, height = 0;
+    };
+
     Status ParseView(const NffToken& directive) {
         if (haveView_) return Fail(directive, "a second viewpoint 'v'; NFF allows one");
         haveView_ = true;
-        std::optional<NffToken> from, at, up, angle, hither, yon, resolution;
-        Camera& camera = scene_.camera;
-        double angleDegrees = 0;
-        int width = 0, height = 0;
-        for (;;) {
-            const std::string_view keyword = tokens_.Peek().text;
-            std::optional<NffToken>* slot = keyword == "from"         ? &from
-                                            : keyword == "at"         ? &at
-                                            : keyword == "up"         ? &up
-                                            : keyword == "angle"      ? &angle
-                                            : keyword == "hither"     ? &hither
-                                            : keyword == "yon"        ? &yon
-                                            : keyword == "resolution" ? &resolution
-                                                                      : nullptr;
-            if (!slot) break;
-            const NffToken token = tokens_.Next();
-            if (slot->has_value()) {
-                return Fail(token, "'" + std::string(keyword) + "' given twice in one viewpoint");
-            }
-            *slot = token;
-            double ignored = 0;
-            if (slot == &from) {
-                RAYFARM_RETURN_IF_ERROR(ReadVec3("a 'from' coordinate", Range::kAny, camera.eye));
-            } else if (slot == &at) {
-                RAYFARM_RETURN_IF_ERROR(ReadVec3("an 'at' coordinate", Range::kAny, camera.lookAt));
-            } else if (slot == &up) {
-                RAYFARM_RETURN_IF_ERROR(ReadVec3("an 'up' coordinate", Range::kAny, camera.up));
-            } else if (slot == &angle) {
-                NffToken value;
-                RAYFARM_RETURN_IF_ERROR(
-                    ReadNumber("a view angle in degrees", Range::kPositive, angleDegrees, &value));
-                if (angleDegrees >= 180) {
-                    return Unexpected(value, "a view angle in degrees (in (0, 180))");
-                }
-            } else if (slot == &hither || slot == &yon) {
-                RAYFARM_RETURN_IF_ERROR(ReadNumber("a clipping distance", Range::kAny, ignored));
-            } else {
-                RAYFARM_RETURN_IF_ERROR(ReadImageSide("an image width", settings::kWidth, width));
-                RAYFARM_RETURN_IF_ERROR(
-                    ReadImageSide("an image height", settings::kHeight, height));
-            }
+        ViewLines view;
+        while (std::optional<NffToken>* slot = ViewSlot(view, tokens_.Peek().text)) {
+            RAYFARM_RETURN_IF_ERROR(ReadViewLine(view, *slot));
         }
+        RAYFARM_RETURN_IF_ERROR(CheckViewComplete(directive, view));
+        RAYFARM_RETURN_IF_ERROR(CheckViewFrame(view));
+        SetCameraAndImage(view);
+        return Status::Ok();
+    }
+
+    // Where a viewpoint line starting with `keyword` goes; null when it is not one.
+    static std::optional<NffToken>* ViewSlot(ViewLines& view, std::string_view keyword) {
+        return keyword == "from"         ? &view.from
+               : keyword == "at"         ? &view.at
+               : keyword == "up"         ? &view.up
+               : keyword == "angle"      ? &view.angle
+               : keyword == "hither"     ? &view.hither
+               : keyword == "yon"        ? &view.yon
+               : keyword == "resolution" ? &view.resolution
+                                         : nullptr;
+    }
+
+    Status ReadViewLine(ViewLines& view, std::optional<NffToken>& slot) {
+        const NffToken token = tokens_.Next();
+        if (slot.has_value()) {
+            return Fail(token, "'" + std::string(token.text) + "' given twice in one viewpoint");
+        }
+        slot = token;
+        Camera& camera = scene_.camera;
+        double ignored = 0;
+        if (&slot == &view.from) {
+            return ReadVec3("a 'from' coordinate", Range::kAny, camera.eye);
+        } else if (&slot == &view.at) {
+            return ReadVec3("an 'at' coordinate", Range::kAny, camera.lookAt);
+        } else if (&slot == &view.up) {
+            return ReadVec3("an 'up' coordinate", Range::kAny, camera.up);
+        } else if (&slot == &view.angle) {
+            NffToken value;
+            RAYFARM_RETURN_IF_ERROR(ReadNumber("a view angle in degrees", Range::kPositive,
+                                               view.angleDegrees, &value));
+            if (view.angleDegrees >= 180) {
+                return Unexpected(value, "a view angle in degrees (in (0, 180))");
+            }
+            return Status::Ok();
+        } else if (&slot == &view.hither || &slot == &view.yon) {
+            return ReadNumber("a clipping distance", Range::kAny, ignored);
+        }
+        RAYFARM_RETURN_IF_ERROR(ReadImageSide("an image width", settings::kWidth, view.width));
+        return ReadImageSide("an image height", settings::kHeight, view.height);
+    }
+
+    Status CheckViewComplete(const NffToken& directive, const ViewLines& view) {
         const std::pair<const std::optional<NffToken>*, const char*> required[] = {
-            {&from, "from"}, {&at, "at"}, {&up, "up"}, {&angle, "angle"}};
+            {&view.from, "from"}, {&view.at, "at"}, {&view.up, "up"}, {&view.angle, "angle"}};
         for (const auto& [slot, keyword] : required) {
             if (!slot->has_value()) {
                 return Unexpected(tokens_.Peek(), std::string("'") + keyword +
@@ -246,32 +263,41 @@ private:
                                                       std::to_string(directive.column));
             }
         }
+        return Status::Ok();
+    }
 
+    // The camera needs a view direction and an up that is not along it.
+    Status CheckViewFrame(const ViewLines& lines) {
+        const Camera& camera = scene_.camera;
         const Vec3d view = camera.lookAt - camera.eye;
         const double viewLength = glm::length(view);
         if (!(viewLength > 0) || !std::isfinite(viewLength)) {
-            return Fail(*at, "'at' must differ from 'from' (the view has no direction)");
+            return Fail(*lines.at, "'at' must differ from 'from' (the view has no direction)");
         }
         const double upLength = glm::length(camera.up);
         if (!(upLength > 0) || !std::isfinite(upLength)) {
-            return Fail(*up, "'up' must not be the zero vector");
+            return Fail(*lines.up, "'up' must not be the zero vector");
         }
         // Only the sine of the angle between up and the view matters for the orthonormal
         // frame; 1e-9 rad is far below any intended tilt and far above rounding.
         const double sine = glm::length(glm::cross(view / viewLength, camera.up / upLength));
-        if (!(sine > 1e-9)) return Fail(*up, "'up' is parallel to the view direction");
-
-        camera.verticalFovDegrees = angleDegrees;
-        if (resolution) {
-            scene_.image.width = width;
-            scene_.image.height = height;
-            if (width != height) {
-                const double halfTan = std::tan(glm::radians(angleDegrees) * 0.5);
-                camera.verticalFovDegrees =
-                    glm::degrees(2.0 * std::atan(halfTan * double(height) / double(width)));
-            }
-        }
+        if (!(sine > 1e-9)) return Fail(*lines.up, "'up' is parallel to the view direction");
         return Status::Ok();
+    }
+
+    // NFF's angle spans the image's width (SPD's images are square, where that is also its
+    // height); for another resolution the vertical field of view follows from the aspect.
+    void SetCameraAndImage(const ViewLines& view) {
+        Camera& camera = scene_.camera;
+        camera.verticalFovDegrees = view.angleDegrees;
+        if (!view.resolution) return;
+        scene_.image.width = view.width;
+        scene_.image.height = view.height;
+        if (view.width != view.height) {
+            const double halfTan = std::tan(glm::radians(view.angleDegrees) * 0.5);
+            camera.verticalFovDegrees = glm::degrees(
+                2.0 * std::atan(halfTan * double(view.height) / double(view.width)));
+        }
     }
 
     Status ParseLight() {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace rayfarm::scene {
 namespace {
@@ -29,6 +30,145 @@ Vec3d Perpendicular(const Vec3d& w) {
     double b = w.x * w.y * a;
     return Vec3d(1.0 + sign * w.x * w.x * a, sign * b, -sign * w.x);
 }
+
+// The polygon in its own plane, with axes (u, v) such that u x v is the Newell normal:
+// counter-clockwise in 2D whatever its orientation in space.
+std::vector<Vec2d> ProjectIntoPlane(std::span<const Vec3d> polygon, const Vec3d& unitNormal) {
+    const Vec3d u = Perpendicular(unitNormal);
+    const Vec3d v = glm::cross(unitNormal, u);
+    std::vector<Vec2d> points(polygon.size());
+    for (size_t i = 0; i < polygon.size(); ++i) {
+        const Vec3d d = polygon[i] - polygon[0];
+        points[i] = Vec2d(glm::dot(d, u), glm::dot(d, v));
+    }
+    return points;
+}
+
+// Ear clipping over a circular, doubly linked list of the vertices still to clip.
+class EarClipper {
+public:
+    EarClipper(std::vector<Vec2d> points, double scale, std::vector<uint32_t>& triangles)
+        : points_(std::move(points)),
+          duplicateDistance2_((kRelativeLength * scale) * (kRelativeLength * scale)),
+          areaTolerance_(kRelativeArea * scale * scale),
+          triangles_(triangles) {}
+
+    // Returns how many triangles it appended.
+    int Run() {
+        if (!BuildRing()) return 0;
+        while (remaining_ > 3) {
+            if (ClipAtOrAfterCursor()) continue;
+            if (!ClipMostConvexCorner()) return added_;
+        }
+        if (Corner(cursor_) > areaTolerance_) Emit(cursor_);
+        return added_;
+    }
+
+private:
+    bool Same(size_t a, size_t b) const {
+        const Vec2d d = points_[a] - points_[b];
+        return glm::dot(d, d) <= duplicateDistance2_;
+    }
+
+    // The ring without consecutive repeats; false when fewer than three vertices remain.
+    bool BuildRing() {
+        ring_.reserve(points_.size());
+        for (size_t i = 0; i < points_.size(); ++i) {
+            if (ring_.empty() || !Same(ring_.back(), i)) ring_.push_back(uint32_t(i));
+        }
+        while (ring_.size() > 1 && Same(ring_.back(), ring_.front())) ring_.pop_back();
+        remaining_ = ring_.size();
+        if (remaining_ < 3) return false;
+        prev_.resize(remaining_);
+        next_.resize(remaining_);
+        for (size_t k = 0; k < remaining_; ++k) {
+            prev_[k] = uint32_t((k + remaining_ - 1) % remaining_);
+            next_[k] = uint32_t((k + 1) % remaining_);
+        }
+        return true;
+    }
+
+    double Corner(uint32_t k) const {
+        return Cross(points_[ring_[prev_[k]]], points_[ring_[k]], points_[ring_[next_[k]]]);
+    }
+
+    // An ear is a convex corner whose triangle holds no other remaining vertex (a vertex
+    // at the same place as a corner, as where a polygon touches itself, does not count).
+    bool IsEar(uint32_t k) const {
+        const Vec2d& a = points_[ring_[prev_[k]]];
+        const Vec2d& b = points_[ring_[k]];
+        const Vec2d& c = points_[ring_[next_[k]]];
+        for (uint32_t j = next_[next_[k]]; j != prev_[k]; j = next_[j]) {
+            const uint32_t pj = ring_[j];
+            if (Same(pj, ring_[prev_[k]]) || Same(pj, ring_[k]) || Same(pj, ring_[next_[k]])) {
+                continue;
+            }
+            if (InTriangle(a, b, c, points_[pj])) return false;
+        }
+        return true;
+    }
+
+    void Emit(uint32_t k) {
+        triangles_.insert(triangles_.end(), {ring_[prev_[k]], ring_[k], ring_[next_[k]]});
+        ++added_;
+    }
+
+    void Unlink(uint32_t k) {
+        cursor_ = prev_[k];
+        next_[prev_[k]] = next_[k];
+        prev_[next_[k]] = prev_[k];
+        --remaining_;
+    }
+
+    // Walks the ring once from the cursor and removes the first vertex that is collinear
+    // (a zero-width spike or a straight run: dropping it loses no area and would otherwise
+    // become a sliver) or the tip of an ear.
+    bool ClipAtOrAfterCursor() {
+        uint32_t k = cursor_;
+        for (size_t step = 0; step < remaining_; ++step, k = next_[k]) {
+            const double area = Corner(k);
+            if (std::abs(area) <= areaTolerance_) {
+                Unlink(k);
+                return true;
+            }
+            if (area > 0 && IsEar(k)) {
+                Emit(k);
+                Unlink(k);
+                return true;
+            }
+        }
+        return false;
+    }
+
+    // No ear: only possible for a polygon that is not simple (or is at the limit of double
+    // precision). Clipping the most convex corner keeps the loop finite; false when no corner
+    // has area left.
+    bool ClipMostConvexCorner() {
+        uint32_t best = cursor_;
+        double bestArea = -1;
+        uint32_t k = cursor_;
+        for (size_t step = 0; step < remaining_; ++step, k = next_[k]) {
+            if (Corner(k) > bestArea) {
+                bestArea = Corner(k);
+                best = k;
+            }
+        }
+        if (!(bestArea > areaTolerance_)) return false;
+        Emit(best);
+        Unlink(best);
+        return true;
+    }
+
+    const std::vector<Vec2d> points_;
+    const double duplicateDistance2_;
+    const double areaTolerance_;
+    std::vector<uint32_t>& triangles_;
+    std::vector<uint32_t> ring_;  // indices into points_ of the distinct vertices
+    std::vector<uint32_t> prev_, next_;  // the ring's links, by position in ring_
+    size_t remaining_ = 0;
+    uint32_t cursor_ = 0;
+    int added_ = 0;
+};
 
 }  // namespace
 
@@ -70,108 +210,7 @@ int TriangulatePolygon(std::span<const Vec3d> polygon, std::vector<uint32_t>& tr
         triangles.insert(triangles.end(), {0u, 1u, 2u});
         return 1;
     }
-
-    // Project into the plane with axes (u, v), u x v = the Newell normal, so the polygon
-    // is counter-clockwise in 2D whatever its orientation in space.
-    const Vec3d w = normal / normalLength;
-    const Vec3d u = Perpendicular(w);
-    const Vec3d v = glm::cross(w, u);
-    std::vector<Vec2d> points(count);
-    for (size_t i = 0; i < count; ++i) {
-        Vec3d d = polygon[i] - polygon[0];
-        points[i] = Vec2d(glm::dot(d, u), glm::dot(d, v));
-    }
-
-    // A circular list of the vertices still to clip, without consecutive repeats.
-    const double duplicateDistance2 = (kRelativeLength * scale) * (kRelativeLength * scale);
-    auto same = [&](size_t a, size_t b) {
-        Vec2d d = points[a] - points[b];
-        return glm::dot(d, d) <= duplicateDistance2;
-    };
-    std::vector<uint32_t> ring;
-    ring.reserve(count);
-    for (size_t i = 0; i < count; ++i) {
-        if (ring.empty() || !same(ring.back(), i)) ring.push_back(uint32_t(i));
-    }
-    while (ring.size() > 1 && same(ring.back(), ring.front())) ring.pop_back();
-    size_t remaining = ring.size();
-    if (remaining < 3) return 0;
-    std::vector<uint32_t> prev(remaining), next(remaining);
-    for (size_t k = 0; k < remaining; ++k) {
-        prev[k] = uint32_t((k + remaining - 1) % remaining);
-        next[k] = uint32_t((k + 1) % remaining);
-    }
-
-    int added = 0;
-    auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
-        triangles.insert(triangles.end(), {ring[a], ring[b], ring[c]});
-        ++added;
-    };
-    auto unlink = [&](uint32_t k) {
-        next[prev[k]] = next[k];
-        prev[next[k]] = prev[k];
-        --remaining;
-    };
-    // An ear is a convex corner whose triangle holds no other remaining vertex (a vertex
-    // at the same place as a corner, as where a polygon touches itself, does not count).
-    auto isEar = [&](uint32_t k) {
-        const Vec2d& a = points[ring[prev[k]]];
-        const Vec2d& b = points[ring[k]];
-        const Vec2d& c = points[ring[next[k]]];
-        for (uint32_t j = next[next[k]]; j != prev[k]; j = next[j]) {
-            const uint32_t pj = ring[j];
-            if (same(pj, ring[prev[k]]) || same(pj, ring[k]) || same(pj, ring[next[k]])) {
-                continue;
-            }
-            if (InTriangle(a, b, c, points[pj])) return false;
-        }
-        return true;
-    };
-    auto corner = [&](uint32_t k) {
-        return Cross(points[ring[prev[k]]], points[ring[k]], points[ring[next[k]]]);
-    };
-
-    uint32_t cursor = 0;
-    while (remaining > 3) {
-        bool clipped = false;
-        uint32_t k = cursor;
-        for (size_t step = 0; step < remaining; ++step, k = next[k]) {
-            const double area = corner(k);
-            if (std::abs(area) <= areaTolerance) {
-                // A collinear vertex or a zero-width spike: dropping it loses no area and
-                // would otherwise become a sliver.
-                cursor = prev[k];
-                unlink(k);
-                clipped = true;
-                break;
-            }
-            if (area > 0 && isEar(k)) {
-                emit(prev[k], k, next[k]);
-                cursor = prev[k];
-                unlink(k);
-                clipped = true;
-                break;
-            }
-        }
-        if (clipped) continue;
-        // No ear: only possible for a polygon that is not simple (or is at the limit of
-        // double precision). Clip the most convex corner so the loop still terminates.
-        uint32_t best = cursor;
-        double bestArea = -1;
-        k = cursor;
-        for (size_t step = 0; step < remaining; ++step, k = next[k]) {
-            if (corner(k) > bestArea) {
-                bestArea = corner(k);
-                best = k;
-            }
-        }
-        if (!(bestArea > areaTolerance)) return added;
-        emit(prev[best], best, next[best]);
-        cursor = prev[best];
-        unlink(best);
-    }
-    if (corner(cursor) > areaTolerance) emit(prev[cursor], cursor, next[cursor]);
-    return added;
+    return EarClipper(ProjectIntoPlane(polygon, normal / normalLength), scale, triangles).Run();
 }
 
 }  // namespace rayfarm::scene
