@@ -18,6 +18,7 @@
 #include <memory>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "common/image/encode.h"
@@ -70,72 +71,65 @@ struct WriteRequest {
     size_t count = 0;
 };
 
-// image.cpp has checked the pixel count and the folder; these checks only keep a wrong
-// caller of the C interface from reading out of bounds.
-Status WriteUnchecked(const WriteRequest& request) {
-    const std::string& path = request.path;
-    const std::string prefix = "cannot write image " + path + ": ";
-    if (request.width <= 0 || request.height <= 0 || request.rgb == nullptr) {
-        return Status::Error(prefix + "the image is empty");
-    }
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
-    if (!out) return Status::Error(prefix + OIIO::geterror());
-
-    const Storage storage = WriteStorageFor(out->format_name(), LowerExtension(path));
-    const size_t pixelCount = size_t(request.width) * size_t(request.height);
-    const size_t values = pixelCount * 3;
-    const float* rgb = request.rgb;
+// The samples in the file's storage, in buffers that live as long as the write.
+struct EncodedSamples {
     OIIO::TypeDesc type;
     std::vector<uint8_t> bytes8;
     std::vector<uint16_t> words16;
     std::vector<float> floats;
     const void* data = nullptr;
+};
+
+EncodedSamples Encode(const WriteRequest& request, Storage storage, bool openExr) {
+    const size_t values = size_t(request.width) * size_t(request.height) * 3;
+    const float* rgb = request.rgb;
+    EncodedSamples out;
     switch (storage) {
         case Storage::kUint8:
-            type = OIIO::TypeDesc::UINT8;
-            bytes8.resize(values);
+            out.type = OIIO::TypeDesc::UINT8;
+            out.bytes8.resize(values);
             for (size_t i = 0; i < values; ++i) {
-                bytes8[i] = EncodeUint8(rgb[i], request.transfer);
+                out.bytes8[i] = EncodeUint8(rgb[i], request.transfer);
             }
-            data = bytes8.data();
+            out.data = out.bytes8.data();
             break;
         case Storage::kUint16:
-            type = OIIO::TypeDesc::UINT16;
-            words16.resize(values);
+            out.type = OIIO::TypeDesc::UINT16;
+            out.words16.resize(values);
             for (size_t i = 0; i < values; ++i) {
-                words16[i] = EncodeUint16(rgb[i], request.transfer);
+                out.words16[i] = EncodeUint16(rgb[i], request.transfer);
             }
-            data = words16.data();
+            out.data = out.words16.data();
             break;
         case Storage::kFloat:
-            type = OIIO::TypeDesc::FLOAT;  // not HALF: round trips must be exact
-            floats.assign(rgb, rgb + values);
+            out.type = OIIO::TypeDesc::FLOAT;  // not HALF: round trips must be exact
+            out.floats.assign(rgb, rgb + values);
             // OpenEXR stores NaN and infinity as they are; RGBE (and PFM readers) cannot
             // represent them or negatives, so those formats get the nearest storable value.
-            if (out->format_name() != std::string("openexr")) {
-                for (float& f : floats) {
+            if (!openExr) {
+                for (float& f : out.floats) {
                     if (std::isnan(f) || f < 0) f = 0;
                     f = std::min(f, std::numeric_limits<float>::max());
                 }
             }
-            data = floats.data();
+            out.data = out.floats.data();
             break;
     }
+    return out;
+}
 
-    OIIO::ImageSpec spec(request.width, request.height, 3, type);
-    for (size_t i = 0; i < request.count; ++i) {
-        spec.attribute(std::string(request.keys[i]), std::string(request.values[i]));
-    }
-    const bool linear = storage == Storage::kFloat || request.transfer == Transfer::kLinear;
-    spec.attribute("oiio:ColorSpace", linear ? "linear" : "sRGB");
-
+// Writes to a temporary file beside `path` and renames it into place, so that a failed or
+// interrupted write never leaves a half image under the real name.
+Status WriteAtomically(std::unique_ptr<OIIO::ImageOutput> out, const std::string& path,
+                       const OIIO::ImageSpec& spec, const EncodedSamples& samples,
+                       const std::string& prefix) {
     const std::string temporary = TemporaryPathFor(path);
     if (!out->open(temporary, spec)) {
         const std::string error = out->geterror();
         RemoveQuietly(temporary);
         return Status::Error(prefix + error);
     }
-    const bool wrote = out->write_image(type, data);
+    const bool wrote = out->write_image(samples.type, samples.data);
     // close() flushes, so it can fail too (a full disk shows up here).
     const bool closed = out->close();
     if (!wrote || !closed) {
@@ -153,6 +147,29 @@ Status WriteUnchecked(const WriteRequest& request) {
                              "cannot rename the temporary file into place: " + ec.message());
     }
     return Status::Ok();
+}
+
+// image.cpp has checked the pixel count and the folder; these checks only keep a wrong
+// caller of the C interface from reading out of bounds.
+Status WriteUnchecked(const WriteRequest& request) {
+    const std::string& path = request.path;
+    const std::string prefix = "cannot write image " + path + ": ";
+    if (request.width <= 0 || request.height <= 0 || request.rgb == nullptr) {
+        return Status::Error(prefix + "the image is empty");
+    }
+    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
+    if (!out) return Status::Error(prefix + OIIO::geterror());
+
+    const Storage storage = WriteStorageFor(out->format_name(), LowerExtension(path));
+    const EncodedSamples samples =
+        Encode(request, storage, out->format_name() == std::string("openexr"));
+    OIIO::ImageSpec spec(request.width, request.height, 3, samples.type);
+    for (size_t i = 0; i < request.count; ++i) {
+        spec.attribute(std::string(request.keys[i]), std::string(request.values[i]));
+    }
+    const bool linear = storage == Storage::kFloat || request.transfer == Transfer::kLinear;
+    spec.attribute("oiio:ColorSpace", linear ? "linear" : "sRGB");
+    return WriteAtomically(std::move(out), path, spec, samples, prefix);
 }
 
 // How integer code values of a file we read map to linear values.
@@ -205,6 +222,66 @@ void Gather(const std::vector<Sample>& samples, int channels, ToLinear toLinear,
     }
 }
 
+// The storage we decode a file's samples into: its own bit depth for integers, floats for
+// anything wider.
+Storage ReadStorageFor(const OIIO::ImageSpec& spec) {
+    const auto base = OIIO::TypeDesc::BASETYPE(spec.format.basetype);
+    if (base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::INT8) return Storage::kUint8;
+    if (base == OIIO::TypeDesc::HALF || base == OIIO::TypeDesc::FLOAT ||
+        base == OIIO::TypeDesc::DOUBLE) {
+        return Storage::kFloat;
+    }
+    return Storage::kUint16;
+}
+
+// Integer samples: a file tagged linear is taken as linear, a gamma-tagged one (PNG gAMA)
+// by its exponent, one tagged sRGB by the sRGB curve. Untagged data is sRGB when it is
+// 8-bit or PNG/JPEG (what such files hold by convention; the PNG and JPEG writers of
+// OpenImageIO tag sRGB themselves), linear otherwise: a TIFF has no tag that says
+// "linear", so our linear 16-bit TIFFs come back untagged while sRGB ones carry
+// Exif:ColorSpace = 1, which the reader reports as sRGB.
+Curve ReadCurveFor(const OIIO::ImageSpec& spec, const std::string& format, Storage storage,
+                   float gamma) {
+    const std::string colorSpace = spec.get_string_attribute("oiio:ColorSpace");
+    if (NamesLinear(colorSpace)) return Curve::kLinear;
+    if (colorSpace.rfind("Gamma", 0) == 0 && gamma > 0 && std::isfinite(gamma)) {
+        return gamma == 1.0f ? Curve::kLinear : Curve::kGamma;
+    }
+    if (colorSpace.empty() && storage == Storage::kUint16 && format != "png" &&
+        format != "jpeg") {
+        return Curve::kLinear;
+    }
+    return Curve::kSrgb;
+}
+
+// Reads the samples as `storage` and gathers them into `rgb` as linear floats.
+bool ReadPixels(OIIO::ImageInput& in, Storage storage, Curve curve, float gamma, float* rgb) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const int channels = spec.nchannels;
+    const size_t pixels = size_t(spec.width) * size_t(spec.height);
+    const size_t values = pixels * size_t(channels);
+    bool ok = false;
+    if (storage == Storage::kUint8) {
+        std::vector<uint8_t> samples(values);
+        ok = in.read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, samples.data());
+        const std::vector<float> table = DecodeTable(256, curve, gamma);
+        const auto toLinear = [&table](uint8_t s) { return table[s]; };
+        Gather(samples, channels, toLinear, pixels, rgb);
+    } else if (storage == Storage::kUint16) {
+        std::vector<uint16_t> samples(values);
+        ok = in.read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT16, samples.data());
+        const std::vector<float> table = DecodeTable(65536, curve, gamma);
+        const auto toLinear = [&table](uint16_t s) { return table[s]; };
+        Gather(samples, channels, toLinear, pixels, rgb);
+    } else {
+        std::vector<float> samples(values);
+        ok = in.read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, samples.data());
+        const auto asIs = [](float s) { return s; };
+        Gather(samples, channels, asIs, pixels, rgb);
+    }
+    return ok;
+}
+
 Status ReadUnchecked(const std::string& name, OIIO::Filesystem::IOProxy* proxy,
                      const RayfarmImageSink& sink) {
     const std::string prefix = "cannot read image " + name + ": ";
@@ -221,8 +298,7 @@ Status ReadUnchecked(const std::string& name, OIIO::Filesystem::IOProxy* proxy,
         return Status::Error(prefix + (error.empty() ? "not a readable image" : error));
     }
     const OIIO::ImageSpec& spec = in->spec();
-    const int channels = spec.nchannels;
-    if (spec.width <= 0 || spec.height <= 0 || channels <= 0) {
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
         return Status::Error(prefix + "the file declares no pixels");
     }
     const size_t pixels = size_t(spec.width) * size_t(spec.height);
@@ -231,60 +307,15 @@ Status ReadUnchecked(const std::string& name, OIIO::Filesystem::IOProxy* proxy,
                              "x" + std::to_string(spec.height) + ")");
     }
 
-    Storage storage = Storage::kUint16;
-    const auto base = OIIO::TypeDesc::BASETYPE(spec.format.basetype);
-    if (base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::INT8) {
-        storage = Storage::kUint8;
-    } else if (base == OIIO::TypeDesc::HALF || base == OIIO::TypeDesc::FLOAT ||
-               base == OIIO::TypeDesc::DOUBLE) {
-        storage = Storage::kFloat;
-    }
-
-    // Integer samples: a file tagged linear is taken as linear, a gamma-tagged one (PNG gAMA)
-    // by its exponent, one tagged sRGB by the sRGB curve. Untagged data is sRGB when it is
-    // 8-bit or PNG/JPEG (what such files hold by convention; the PNG and JPEG writers of
-    // OpenImageIO tag sRGB themselves), linear otherwise: a TIFF has no tag that says
-    // "linear", so our linear 16-bit TIFFs come back untagged while sRGB ones carry
-    // Exif:ColorSpace = 1, which the reader reports as sRGB.
-    const std::string colorSpace = spec.get_string_attribute("oiio:ColorSpace");
+    const Storage storage = ReadStorageFor(spec);
     const float gamma = spec.get_float_attribute("oiio:Gamma", 0.0f);
-    const std::string format = in->format_name();
-    Curve curve = Curve::kSrgb;
-    if (NamesLinear(colorSpace)) {
-        curve = Curve::kLinear;
-    } else if (colorSpace.rfind("Gamma", 0) == 0 && gamma > 0 && std::isfinite(gamma)) {
-        curve = gamma == 1.0f ? Curve::kLinear : Curve::kGamma;
-    } else if (colorSpace.empty() && storage == Storage::kUint16 && format != "png" &&
-               format != "jpeg") {
-        curve = Curve::kLinear;
-    }
-
+    const Curve curve = ReadCurveFor(spec, in->format_name(), storage, gamma);
     float* rgb = sink.allocate(sink.context, spec.width, spec.height);
     if (rgb == nullptr) {
         return Status::Error(prefix + "out of memory for " + std::to_string(spec.width) + "x" +
                              std::to_string(spec.height) + " pixels");
     }
-    const size_t values = pixels * size_t(channels);
-    bool ok = false;
-    if (storage == Storage::kUint8) {
-        std::vector<uint8_t> samples(values);
-        ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, samples.data());
-        const std::vector<float> table = DecodeTable(256, curve, gamma);
-        const auto toLinear = [&table](uint8_t s) { return table[s]; };
-        Gather(samples, channels, toLinear, pixels, rgb);
-    } else if (storage == Storage::kUint16) {
-        std::vector<uint16_t> samples(values);
-        ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT16, samples.data());
-        const std::vector<float> table = DecodeTable(65536, curve, gamma);
-        const auto toLinear = [&table](uint16_t s) { return table[s]; };
-        Gather(samples, channels, toLinear, pixels, rgb);
-    } else {
-        std::vector<float> samples(values);
-        ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, samples.data());
-        const auto asIs = [](float s) { return s; };
-        Gather(samples, channels, asIs, pixels, rgb);
-    }
-    if (!ok) {
+    if (!ReadPixels(*in, storage, curve, gamma, rgb)) {
         const std::string error = in->geterror();
         return Status::Error(prefix + (error.empty() ? "the pixels cannot be decoded" : error));
     }
