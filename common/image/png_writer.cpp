@@ -8,6 +8,8 @@
 #include <csetjmp>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <string>
 #include <system_error>
 #include <vector>
 
@@ -139,13 +141,14 @@ bool IsPngPath(const std::string& path) {
     return ext == ".png";
 }
 
-Status WritePng(const std::string& path, const Image& image, const WriteOptions& options) {
-    const std::string prefix = "cannot write image " + path + ": ";
-    // Everything that allocates happens before the file exists, so a bad_alloc (caught by
-    // WriteImage) cannot leave a temporary file behind.
-    std::vector<png_text> texts;
-    texts.reserve(options.metadata.size());
-    for (const auto& [key, value] : options.metadata) {
+namespace {
+
+// The metadata as libpng's text chunks; an error names a key PNG cannot hold. The chunks
+// point into `metadata`, which must outlive them.
+Status PngTexts(const std::map<std::string, std::string>& metadata, const std::string& prefix,
+                std::vector<png_text>& texts) {
+    texts.reserve(metadata.size());
+    for (const auto& [key, value] : metadata) {
         if (!IsPngKeyword(key)) {
             return Status::Error(prefix + "the metadata key \"" + key +
                                  "\" is not a PNG keyword (1 to 79 printable ASCII characters, "
@@ -158,8 +161,18 @@ Status WritePng(const std::string& path, const Image& image, const WriteOptions&
         text.text = const_cast<char*>(value.c_str());
         texts.push_back(text);
     }
-    const size_t values = image.pixels.size() * 3;
-    std::vector<png_byte> rgb(values);
+    return Status::Ok();
+}
+
+}  // namespace
+
+Status WritePng(const std::string& path, const Image& image, const WriteOptions& options) {
+    const std::string prefix = "cannot write image " + path + ": ";
+    // Everything that allocates happens before the file exists, so a bad_alloc (caught by
+    // WriteImage) cannot leave a temporary file behind.
+    std::vector<png_text> texts;
+    RAYFARM_RETURN_IF_ERROR(PngTexts(options.metadata, prefix, texts));
+    std::vector<png_byte> rgb(image.pixels.size() * 3);
     for (size_t i = 0; i < image.pixels.size(); ++i) {
         for (int c = 0; c < 3; ++c) {
             rgb[i * 3 + c] = EncodeUint8(image.pixels[i][c], options.transfer);
