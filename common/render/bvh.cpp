@@ -324,24 +324,25 @@ void Bvh::SetSimd(TraversalSimd simd) {
     simd_ = simd;
 }
 
+namespace {
+
 // Gathers up to kBvhWidth descendants of a binary node by repeatedly opening the interior one with
-// the largest surface area (the one a ray is most likely to enter; Wald et al. 2008), emits
-// them as one wide node and recurses into the interior ones, depth first. A leaf root becomes a
-// wide root with a single leaf child. Returns the wide node's index.
-uint32_t Bvh::Collapse(uint32_t binary) {
-    uint32_t slots[kBvhWidth];
+// the largest surface area (the one a ray is most likely to enter; Wald et al. 2008). A leaf
+// gathers itself. Returns how many slots it filled.
+int GatherDescendants(const util::LargeVector<BvhNode>& nodes, uint32_t binary,
+                      uint32_t (&slots)[kBvhWidth]) {
     int count = 0;
-    if (nodes_[binary].IsLeaf()) {
+    if (nodes[binary].IsLeaf()) {
         slots[count++] = binary;
     } else {
         slots[count++] = binary + 1;
-        slots[count++] = nodes_[binary].offset;
+        slots[count++] = nodes[binary].offset;
     }
     while (count < kBvhWidth) {
         int widest = -1;
         float widestArea = -1.0f;
         for (int i = 0; i < count; ++i) {
-            const BvhNode& node = nodes_[slots[i]];
+            const BvhNode& node = nodes[slots[i]];
             if (node.IsLeaf()) continue;
             const float area = Bounds3{node.lower, node.upper}.SurfaceArea();
             if (area > widestArea) {
@@ -352,8 +353,19 @@ uint32_t Bvh::Collapse(uint32_t binary) {
         if (widest < 0) break;
         const uint32_t opened = slots[widest];
         slots[widest] = opened + 1;
-        slots[count++] = nodes_[opened].offset;
+        slots[count++] = nodes[opened].offset;
     }
+    return count;
+}
+
+}  // namespace
+
+// Emits the gathered descendants of a binary node as one wide node and recurses into the
+// interior ones, depth first. A leaf root becomes a wide root with a single leaf child.
+// Returns the wide node's index.
+uint32_t Bvh::Collapse(uint32_t binary) {
+    uint32_t slots[kBvhWidth];
+    const int count = GatherDescendants(nodes_, binary, slots);
 
     const uint32_t index = uint32_t(wide_.size());
     wide_.emplace_back();

@@ -247,6 +247,8 @@ void Integrator::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit
     specular += light.intensity * lightSpecular * share;
 }
 
+// One function on purpose: the reflected and the transmitted ray are decided together (total
+// internal reflection moves one's share to the other) and traced as a pair when both go on.
 void Integrator::AddReflectionAndRefraction(const Ray& ray, const SurfaceHit& hit,
                                             const MaterialData& m, bool frontFace,
                                             const Vec3& ngFacing, const Vec3& nsFacing, int depth,
