@@ -51,6 +51,9 @@ TEST_F(FarmEquivalenceTest, SameBytesForEveryTileSizeAndWorkerCount) {
             options.localWorkers = workers;
             options.threadsPerWorker = 1;
             options.waitForWorkers = workers;  // a tiny render, shared all the same
+            // Every worker keeps the tiles it was dealt: on a busy machine a backup copy could
+            // otherwise win all of a slow worker's tiles (backups are tested on their own).
+            options.speculate = false;
             Expected<coordinator::FarmOutput> farm =
                 coordinator::RenderOnFarm(*bundle_, settings, options);
             ASSERT_TRUE(farm.ok()) << farm.status().message();

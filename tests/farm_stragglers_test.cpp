@@ -103,7 +103,10 @@ TEST_F(FarmStragglersTest, TileDeadlineRequeuesTilesOfALiveWorker) {
     options.listen = endpoint;
     options.waitForWorkers = 2;
     options.speculate = false;  // the deadline alone
-    options.tileTimeoutSeconds = 1.0;
+    // One tile out per worker, so the deadline measures one tile's render and not the queue
+    // behind it, and a margin for a busy machine: only the hung worker may miss it.
+    options.creditsPerWorker = 1;
+    options.tileTimeoutSeconds = 2.0;
     util::Stopwatch clock;
     Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
