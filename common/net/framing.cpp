@@ -4,6 +4,8 @@
 #include <vector>
 #include <zmq_addon.hpp>
 
+#include "common/net/curve_sockets.h"
+
 namespace rayfarm::net {
 namespace {
 
@@ -143,6 +145,7 @@ bool ReceiveFrom(zmq::socket_t& router, Incoming* incoming, WireCounters* counte
     if (!ReceiveParts(router, &parts)) return false;
     *incoming = Incoming{};
     incoming->peer = parts[0].to_string();
+    incoming->authenticatedName = AuthenticatedName(parts.back());
     Count(parts, 1, incoming, counters);
     if (parts.size() != 2) {
         incoming->status = Status::Error("message of " + std::to_string(parts.size() - 1) +

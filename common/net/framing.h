@@ -25,6 +25,9 @@ struct WireCounters {
 
 struct Incoming {
     std::string peer;  // the sender's routing id (ROUTER side only)
+    // The ZAP User-Id of the sender's connection (AuthenticatedName: its key's NAME under
+    // CURVE), empty on a socket without an authenticator. ROUTER side only.
+    std::string authenticatedName;
     proto::Envelope envelope;
     Status status;  // not ok: the frame is not a usable Envelope (envelope is empty)
     size_t bytes = 0;

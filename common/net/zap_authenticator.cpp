@@ -37,12 +37,13 @@ bool FrameIs(const zmq::message_t& frame, std::string_view text) {
 }  // namespace
 
 Expected<std::unique_ptr<ZapAuthenticator>> ZapAuthenticator::Start(
-    zmq::context_t& context, const std::string& allowListDirectory) {
+    zmq::context_t& context, const std::string& allowListDirectory,
+    std::map<std::string, CurveKey> alsoAdmitted) {
     Expected<AuthorizedKeys> keys = AuthorizedKeys::Open(allowListDirectory);
     if (!keys) return keys.status();
     try {
         std::unique_ptr<ZapAuthenticator> authenticator(
-            new ZapAuthenticator(context, std::move(*keys)));
+            new ZapAuthenticator(context, std::move(*keys), std::move(alsoAdmitted)));
         spdlog::info("authorized workers: {} key(s) in {}", authenticator->keys_.size(),
                      allowListDirectory);
         return authenticator;
@@ -53,8 +54,10 @@ Expected<std::unique_ptr<ZapAuthenticator>> ZapAuthenticator::Start(
     }
 }
 
-ZapAuthenticator::ZapAuthenticator(zmq::context_t& context, AuthorizedKeys keys)
+ZapAuthenticator::ZapAuthenticator(zmq::context_t& context, AuthorizedKeys keys,
+                                   std::map<std::string, CurveKey> alsoAdmitted)
     : keys_(std::move(keys)),
+      alsoAdmitted_(std::move(alsoAdmitted)),
       handler_(context, zmq::socket_type::rep),
       stopReceiver_(context, zmq::socket_type::pair),
       stopSender_(context, zmq::socket_type::pair) {
@@ -155,7 +158,11 @@ ZapAuthenticator::Verdict ZapAuthenticator::Decide(const std::vector<zmq::messag
     std::array<uint8_t, CurveKey::kBinaryLength> bytes{};
     std::memcpy(bytes.data(), credentials.data(), bytes.size());
     const CurveKey key = CurveKey::FromBinary(bytes);
-    std::optional<std::string> name = keys_.Authorize(key);
+    std::optional<std::string> name;
+    for (const auto& [admittedName, admittedKey] : alsoAdmitted_) {
+        if (admittedKey == key) name = admittedName;
+    }
+    if (!name) name = keys_.Authorize(key);
     if (!name) {
         refused_.fetch_add(1, std::memory_order_relaxed);
         LogRefusal("refused a worker from " + address + ": key " + key.Abbreviated() +

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -37,9 +38,12 @@ public:
     // server sockets made afterwards are vetted from their first connection. Keep the
     // authenticator alive for as long as those sockets: without a bound handler libzmq 4.3
     // admits every CURVE client. Error when the directory cannot be listed or the context
-    // already has a ZAP handler.
-    static Expected<std::unique_ptr<ZapAuthenticator>> Start(zmq::context_t& context,
-                                                             const std::string& allowListDirectory);
+    // already has a ZAP handler. `alsoAdmitted` (NAME -> key) is admitted besides the
+    // directory's keys and checked first: the coordinator's own local workers, whose throw-away
+    // key lives only in its private folder and must not be written into the user's allow-list.
+    static Expected<std::unique_ptr<ZapAuthenticator>> Start(
+        zmq::context_t& context, const std::string& allowListDirectory,
+        std::map<std::string, CurveKey> alsoAdmitted = {});
     // Stops the thread and unbinds the endpoint.
     ~ZapAuthenticator();
     ZapAuthenticator(const ZapAuthenticator&) = delete;
@@ -49,7 +53,8 @@ public:
     uint64_t refused() const { return refused_.load(std::memory_order_relaxed); }
 
 private:
-    ZapAuthenticator(zmq::context_t& context, AuthorizedKeys keys);
+    ZapAuthenticator(zmq::context_t& context, AuthorizedKeys keys,
+                     std::map<std::string, CurveKey> alsoAdmitted);
     void Serve();
     // The reply frames after the version and request id: status code, text and user id.
     struct Verdict {
@@ -62,6 +67,7 @@ private:
     void FlushSuppressedRefusals(Clock::time_point now);
 
     AuthorizedKeys keys_;
+    std::map<std::string, CurveKey> alsoAdmitted_;  // NAME -> key, fixed at Start
     zmq::socket_t handler_;       // REP on inproc://zeromq.zap.01, used by thread_ only
     zmq::socket_t stopReceiver_;  // PAIR: one message means stop, used by thread_ only
     zmq::socket_t stopSender_;    // PAIR, used by the destructor
