@@ -36,6 +36,9 @@ struct RenderFlags {
     // The farm.
     std::optional<int> workers;
     std::string listen;
+    std::string key;
+    std::string authorizedWorkers;
+    bool insecure = false;
     int workerThreads = 1;
     double workerTimeout = 30;
     double tileTimeout = 0;
@@ -146,6 +149,9 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
     options.localWorkers = flags.workers.value_or(0);
     options.threadsPerWorker = flags.workerThreads;
     options.listen = flags.listen;
+    options.keyFile = flags.key;
+    options.authorizedWorkersDir = flags.authorizedWorkers;
+    options.insecure = flags.insecure;
     options.workerTimeoutSeconds = flags.workerTimeout;
     options.previewPath = flags.preview;
     options.tileTimeoutSeconds = flags.tileTimeout;
@@ -255,6 +261,15 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::Range(1, 1024));
     cmd->add_option("--listen", flags->listen,
                     "also accept remote workers on this endpoint, e.g. tcp://*:5555");
+    cmd->add_option("--key", flags->key,
+                    "farm renders: the coordinator's CURVE secret key (rayfarm keygen -o "
+                    "coordinator); encrypts and authenticates every worker connection");
+    cmd->add_option("--authorized-workers", flags->authorizedWorkers,
+                    "farm renders with --key: a directory of the admitted workers' NAME.pub files, "
+                    "read again at every connection");
+    cmd->add_flag("--insecure", flags->insecure,
+                  "farm renders: allow --listen on a network endpoint without --key (anyone who "
+                  "reaches it gets the scene and can send tiles)");
     cmd->add_option("--worker-timeout", flags->workerTimeout,
                     "fail if no worker is connected for this many seconds")
         ->capture_default_str()

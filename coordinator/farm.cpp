@@ -73,6 +73,7 @@ Status Coordinator::Start() {
     farm::ToProto(settings_, &settingsMessage_);
     RAYFARM_RETURN_IF_ERROR(PrepareResultCheck());
     net::ConfigureSocket(router_);
+    RAYFARM_RETURN_IF_ERROR(StartCurve());
     RAYFARM_RETURN_IF_ERROR(OpenJournal());
     RAYFARM_RETURN_IF_ERROR(BindAndStartLocalWorkers());
     lastUsable_ = net::Clock::now();
@@ -196,6 +197,7 @@ Status Coordinator::BindAndStartLocalWorkers() {
         "--once",
         "--log-level",
         spdlog::get_level() <= spdlog::level::debug ? "debug" : "warn"};
+    args.insert(args.end(), localWorkerCurveArgs_.begin(), localWorkerCurveArgs_.end());
     args.insert(args.end(), options_.localWorkerArgs.begin(), options_.localWorkerArgs.end());
     const std::string binary =
         options_.workerBinary.empty() ? DefaultWorkerBinary() : options_.workerBinary;
@@ -390,6 +392,10 @@ std::string Coordinator::NoWorkerMessage() const {
                std::to_string(layout_.tileCount()) + " tiles done";
     for (const std::string& r : refusals_) message += "; refused: " + r;
     for (const std::string& b : blockReasons_) message += "; blocked: " + b;
+    if (authenticator_ && authenticator_->refused() > 0) {
+        message += "; " + std::to_string(authenticator_->refused()) +
+                   " connection(s) refused by the CURVE authenticator (the log names their keys)";
+    }
     for (const std::string& e : localExits_) message += "; " + e;
     if (!options_.listen.empty() && joinOrder_.empty() && refusals_.empty()) {
         message += "; start workers with: rayfarm-worker --connect tcp://THIS_HOST:PORT";

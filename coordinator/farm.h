@@ -41,6 +41,14 @@ struct FarmOptions {
     int threadsPerWorker = 1;
     std::string listen;        // extra endpoint for remote workers, e.g. tcp://*:5555;
                                // empty = none (local workers use a private ipc://)
+    // CURVE (common/net/curve_sockets.h): with keyFile (the coordinator's NAME.key) every
+    // endpoint is encrypted and only workers whose NAME.pub is in authorizedWorkersDir (read
+    // again at each connection) are admitted, known from then on as "NAME/wN". Both or
+    // neither. Without them a --listen endpoint other than ipc:// is refused unless
+    // `insecure` is set. Local workers get a throw-away key of the coordinator's.
+    std::string keyFile;
+    std::string authorizedWorkersDir;
+    bool insecure = false;
     std::string workerBinary;  // path of rayfarm-worker; default: beside the running
                                // executable
     // No usable worker for this long (at start, or all dead): fail. Long enough for remote
@@ -131,7 +139,9 @@ struct FarmOutput {
 // worker that cannot load the scene bundle (its message); a tile that failed maxTileAttempts
 // times; an endpoint that cannot be bound; a missing worker binary; a journal that cannot be
 // written or resumed from; SIGINT or SIGTERM (StopSignals::Received() then names the signal;
-// the journal is synced and kept for --resume).
+// the journal is synced and kept for --resume); --listen on a network without keys or
+// --insecure (the message says how to make keys); a key file or allow-list directory that
+// cannot be read.
 Expected<FarmOutput> RenderOnFarm(const farm::SceneBundle& bundle,
                                   const render::RenderSettings& settings,
                                   const FarmOptions& options);

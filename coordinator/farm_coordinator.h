@@ -11,6 +11,7 @@
 #include "common/farm/tile_key.h"
 #include "common/net/framing.h"
 #include "common/net/heartbeat.h"
+#include "common/net/zap_authenticator.h"
 #include "common/render/assembler.h"
 #include "common/render/filter.h"
 #include "common/util/stopwatch.h"
@@ -54,6 +55,9 @@ private:
     // What every result is checked against: the layout, the settings and the scene's lights,
     // read from the bundle the workers get. A bundle that does not parse here fails the render.
     Status PrepareResultCheck();
+    // Keys or --insecure, the authenticator, CURVE on the socket (farm_curve.cpp); before any
+    // bind.
+    Status StartCurve();
     Status BindAndStartLocalWorkers();
     // Creates the journal, or with --resume replays it into the image and the book.
     Status OpenJournal();
@@ -63,7 +67,8 @@ private:
     // Answering messages (farm_messages.cpp).
     void HandleMessage(const net::Incoming& incoming);
     void HandleBody(WorkerConnection& worker, const proto::Envelope& e);
-    void HandleHello(const std::string& peer, const proto::Hello& hello);
+    void HandleHello(const std::string& peer, const std::string& keyName,
+                     const proto::Hello& hello);
     void HandleCredit(WorkerConnection& worker, int count);
     void HandleBundleRequest(WorkerConnection& worker, const std::string& hash);
     Status HandleResult(WorkerConnection& worker, const proto::TileResult& result);
@@ -101,10 +106,14 @@ private:
     proto::RenderSettings settingsMessage_;
 
     zmq::context_t context_;
+    // Before router_, so it is bound before the CURVE socket binds and outlives it: without a
+    // bound handler libzmq admits every CURVE client. Null without --key.
+    std::unique_ptr<net::ZapAuthenticator> authenticator_;
     zmq::socket_t router_;
     net::WireCounters counters_;
     PrivateDir privateDir_;
     LocalWorkers local_;
+    std::vector<std::string> localWorkerCurveArgs_;  // --key, --coordinator-key: throw-away
     std::vector<std::string> localExits_;
 
     std::map<std::string, WorkerConnection> workers_;  // by routing id

@@ -26,6 +26,9 @@ proto::Envelope ProtocolError(const std::string& message, bool reconnect = false
 }  // namespace
 
 void Coordinator::HandleMessage(const net::Incoming& incoming) {
+    // CURVE and the authenticator let no byte of an unadmitted peer through; this only
+    // guards that promise.
+    if (authenticator_ && incoming.authenticatedName.empty()) return;
     WorkerConnection* worker = Find(incoming.peer);
     if (!incoming.status.ok()) {
         spdlog::warn("farm: render {}: worker {}: {}", Short(),
@@ -36,7 +39,7 @@ void Coordinator::HandleMessage(const net::Incoming& incoming) {
     }
     const proto::Envelope& e = incoming.envelope;
     if (e.has_hello()) {
-        HandleHello(incoming.peer, e.hello());
+        HandleHello(incoming.peer, incoming.authenticatedName, e.hello());
         return;
     }
     if (!worker) {
@@ -106,7 +109,8 @@ void Coordinator::HandleBundleRequest(WorkerConnection& worker, const std::strin
     ++bundlesSent_;
 }
 
-void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello) {
+void Coordinator::HandleHello(const std::string& peer, const std::string& keyName,
+                              const proto::Hello& hello) {
     if (const std::string reason = RefusalOf(hello); !reason.empty()) {
         spdlog::error("farm: render {}: refused: {}", Short(), reason);
         refusals_.push_back(reason);
@@ -123,7 +127,8 @@ void Coordinator::HandleHello(const std::string& peer, const proto::Hello& hello
                        net::Liveness(options_.deadAfterSeconds, now),
                        net::HeartbeatTimer(options_.heartbeatSeconds, now),
                        {}};
-    w.stats.id = "w" + std::to_string(nextWorkerNumber_++);
+    // Under CURVE a worker is known by its key's NAME, never by what it says in its hello.
+    w.stats.id = (keyName.empty() ? "" : keyName + "/") + "w" + std::to_string(nextWorkerNumber_++);
     w.stats.host = farm::PeerText(hello.host());
     w.stats.pid = hello.pid();
     w.stats.threads = hello.threads();
