@@ -1,5 +1,6 @@
 // rayfarm-worker: renders tiles for a rayfarm coordinator.
-//   rayfarm-worker --connect tcp://HOST:PORT [--threads T] [--once] [--log-level L]
+//   rayfarm-worker --connect tcp://HOST:PORT --key NAME.key --coordinator-key coordinator.pub
+//                  [--threads T] [--once] [--log-level L]
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -12,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #pragma GCC diagnostic pop
 
+#include "common/net/curve_key_files.h"
 #include "common/util/log.h"
 #include "worker/worker.h"
 
@@ -28,12 +30,33 @@ void InstallSignalHandlers() {
     sigaction(SIGTERM, &action, nullptr);
 }
 
+// The worker's half of fail-closed: keys for any network endpoint unless --insecure, both keys
+// or neither. Empty when the flags are consistent, else what to do.
+std::string CheckCurveFlags(const std::string& endpoint, const std::string& keyFile,
+                            const std::string& coordinatorKeyFile, bool insecure) {
+    if (keyFile.empty() != coordinatorKeyFile.empty()) {
+        return "--key and --coordinator-key go together: this worker's secret key and the "
+               "coordinator's public key";
+    }
+    const bool network = endpoint.rfind("ipc://", 0) != 0;
+    if (keyFile.empty() && network && !insecure) {
+        return "connecting to " + endpoint +
+               " without keys would take work from whoever answers there; make a key with "
+               "`rayfarm keygen -o NAME`, give NAME.pub to the coordinator's "
+               "--authorized-workers directory, and start with --key NAME.key "
+               "--coordinator-key coordinator.pub (or say --insecure on a network you trust)";
+    }
+    return "";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     rayfarm::worker::WorkerOptions options;
     options.threads = int(std::max(1u, std::thread::hardware_concurrency()));
     std::string logLevel = "info";
+    std::string keyFile, coordinatorKeyFile;
+    bool insecure = false;
 
     CLI::App app{"rayfarm-worker: renders tiles for a rayfarm coordinator"};
     app.add_option("--connect", options.connect,
@@ -41,6 +64,11 @@ int main(int argc, char** argv) {
         ->required();
     app.add_option("--threads", options.threads, "render threads (default: all cores)")
         ->check(CLI::Range(1, 1024));
+    app.add_option("--key", keyFile, "this worker's CURVE secret key (rayfarm keygen -o NAME)");
+    app.add_option("--coordinator-key", coordinatorKeyFile,
+                   "the coordinator's public key (coordinator.pub): talk to no other");
+    app.add_flag("--insecure", insecure,
+                 "allow a tcp:// coordinator without keys (no encryption, no authentication)");
     app.add_flag("--once", options.once, "exit after one render instead of waiting for more");
     app.add_option("--log-level", logLevel, "trace, debug, info, warn or error")
         ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
@@ -60,6 +88,27 @@ int main(int argc, char** argv) {
     }
 
     rayfarm::util::InitLogging(logLevel.c_str());
+    if (const std::string problem =
+            CheckCurveFlags(options.connect, keyFile, coordinatorKeyFile, insecure);
+        !problem.empty()) {
+        std::fprintf(stderr, "rayfarm-worker: error: %s\n", problem.c_str());
+        return rayfarm::worker::kExitUsage;
+    }
+    if (!keyFile.empty()) {
+        rayfarm::Expected<rayfarm::net::CurveKeyPair> own =
+            rayfarm::net::ReadSecretKeyFile(keyFile);
+        rayfarm::Expected<rayfarm::net::CurveKey> coordinator =
+            rayfarm::net::ReadPublicKeyFile(coordinatorKeyFile);
+        for (const rayfarm::Status& status : {own.status(), coordinator.status()}) {
+            if (status.ok()) continue;
+            std::fprintf(stderr, "rayfarm-worker: error: %s\n", status.message().c_str());
+            return rayfarm::worker::kExitUsage;
+        }
+        options.curve = rayfarm::worker::WorkerCurve{*own, *coordinator};
+    } else if (options.connect.rfind("ipc://", 0) != 0) {
+        spdlog::warn("worker: --insecure: the connection to {} is neither encrypted nor "
+                     "authenticated", options.connect);
+    }
     InstallSignalHandlers();
     try {
         return rayfarm::worker::RunWorker(options);

@@ -14,6 +14,7 @@
 #include "common/farm/protocol.h"
 #include "common/farm/peer_text.h"
 #include "common/farm/tile_key.h"
+#include "common/net/curve_sockets.h"
 #include "common/net/framing.h"
 #include "common/net/heartbeat.h"
 #include "common/util/log.h"
@@ -196,6 +197,9 @@ void Worker::Connect() {
     dealer_ = std::make_unique<zmq::socket_t>(context_, zmq::socket_type::dealer);
     net::ConfigureSocket(*dealer_);
     try {
+        if (options_.curve) {
+            net::MakeCurveClient(*dealer_, options_.curve->own, options_.curve->coordinator);
+        }
         dealer_->connect(options_.connect);
     } catch (const zmq::error_t& e) {
         spdlog::error("worker {}: cannot connect to {}: {}", workerId_, options_.connect, e.what());

@@ -2,15 +2,25 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "common/farm/protocol.h"
+#include "common/net/curve_key.h"
 
 namespace rayfarm::worker {
+
+// CURVE on the worker's connection: its own key pair (NAME.key) and the public key of the one
+// coordinator it will talk to; with any other the handshake fails and nothing passes.
+struct WorkerCurve {
+    net::CurveKeyPair own;
+    net::CurveKey coordinator;
+};
 
 // How rayfarm-worker behaves; main.cpp fills it from the command line.
 struct WorkerOptions {
     std::string connect;  // coordinator endpoint, e.g. tcp://host:5555
+    std::optional<WorkerCurve> curve;  // none: plain (ipc://, or tcp:// with --insecure)
     int threads = 1;      // render threads, one TileRenderer each
     bool once = false;    // exit after the first render instead of waiting for more
     // Timing until a coordinator's Welcome replaces it with its own.
