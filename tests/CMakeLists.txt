@@ -9,6 +9,13 @@ if(farm_test_sources)
     add_dependencies(farm_integration_test rayfarm-worker)
 endif()
 
+# CURVE on the farm, attacked (label security): same helpers, the real worker binary, tcp on
+# 127.0.0.1 with ephemeral ports only.
+rayfarm_add_test(security_curve_test SOURCES security_curve_test.cpp farm_test_util.cpp
+                 LIBS rayfarm::coordinator rayfarm::worker rayfarm::render rayfarm::scene
+                 LABELS "security")
+add_dependencies(security_curve_test rayfarm-worker)
+
 # Stability tests (tests/stability/, not the farm's): restored after this file was briefly
 # overwritten; same target, sources, libraries and label as before.
 file(GLOB stability_test_sources CONFIGURE_DEPENDS stability/*_test.cpp)

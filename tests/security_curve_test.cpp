@@ -1,0 +1,205 @@
+// CURVE on the farm, attacked: an allowed worker renders the single-process bytes over
+// tcp://127.0.0.1; a worker with no key, with a wrong coordinator key, with a key not on the
+// allow-list, or whose key was revoked mid-render gets no job; --listen tcp:// without --key
+// is refused with directions. Every test binds 127.0.0.1 on ephemeral ports, bounds its waits
+// with short worker timeouts, and kills every process it starts.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "common/net/curve_key_files.h"
+#include "common/render/local_renderer.h"
+#include "coordinator/farm.h"
+#include "tests/farm_test_util.h"
+#include "worker/worker.h"
+
+namespace rayfarm::farmtest {
+namespace {
+
+namespace fs = std::filesystem;
+using coordinator::FarmOptions;
+using coordinator::FarmOutput;
+using farm::SceneBundle;
+
+class SecurityCurveTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        world_ = new render::World(LoadWorld(ScenePath()));
+        Expected<SceneBundle> bundle = farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
+        ASSERT_TRUE(bundle.ok()) << bundle.status().message();
+        bundle_ = new SceneBundle(std::move(*bundle));
+        local_ = new image::Image(render::RenderLocal(*world_, SmallSettings(8), 2).image);
+    }
+    static void TearDownTestSuite() {
+        delete world_;
+        delete bundle_;
+        delete local_;
+    }
+
+    void SetUp() override {
+        fs::create_directory(AllowList());
+        ASSERT_TRUE(net::WriteNewKeyPair(Path("coordinator")).ok());
+    }
+
+    std::string Path(const std::string& name) const { return dir_.path() + "/" + name; }
+    std::string AllowList() const { return Path("authorized"); }
+
+    // Makes NAME.key and NAME.pub; `allowed` copies NAME.pub into the allow-list.
+    void MakeWorkerKey(const std::string& name, bool allowed) {
+        ASSERT_TRUE(net::WriteNewKeyPair(Path(name)).ok());
+        if (allowed) fs::copy_file(Path(name + ".pub"), AllowList() + "/" + name + ".pub");
+    }
+    std::vector<std::string> WorkerKeyFlags(const std::string& name,
+                                            const std::string& coordinator = "coordinator") {
+        return {"--key", Path(name + ".key"), "--coordinator-key", Path(coordinator + ".pub")};
+    }
+
+    // A coordinator with CURVE on 127.0.0.1 that starts one remote-style worker with `flags`
+    // once it listens. A worker that never joins fails the render after `timeoutSeconds`.
+    Expected<FarmOutput> RenderWith(std::vector<std::string> flags, double timeoutSeconds = 10) {
+        return RenderWith(std::move(flags), timeoutSeconds, CurveOptions());
+    }
+    Expected<FarmOutput> RenderWith(std::vector<std::string> flags, double timeoutSeconds,
+                                    FarmOptions options) {
+        options.workerTimeoutSeconds = timeoutSeconds;
+        flags.push_back("--once");
+        options.onListening = [&](const std::string& endpoint) {
+            workers_.push_back(StartWorker(endpoint, flags, "info", Path("worker.log")));
+        };
+        return coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    }
+    FarmOptions CurveOptions() const {
+        FarmOptions options = TestOptions();
+        options.listen = "tcp://127.0.0.1:*";
+        options.keyFile = Path("coordinator.key");
+        options.authorizedWorkersDir = AllowList();
+        return options;
+    }
+
+    static render::World* world_;
+    static SceneBundle* bundle_;
+    static image::Image* local_;
+    TempDir dir_;
+    std::vector<std::unique_ptr<ChildProcess>> workers_;  // killed at the end of each test
+};
+render::World* SecurityCurveTest::world_ = nullptr;
+SceneBundle* SecurityCurveTest::bundle_ = nullptr;
+image::Image* SecurityCurveTest::local_ = nullptr;
+
+// A render that never got a tile from its only worker: failed for want of a worker, 0 done.
+void ExpectNoJobDone(const Expected<FarmOutput>& out) {
+    ASSERT_FALSE(out.ok()) << "the render completed with an unauthorised worker";
+    EXPECT_NE(out.status().message().find("no rayfarm-worker joined"), std::string::npos)
+        << out.status().message();
+    EXPECT_NE(out.status().message().find("; 0 of "), std::string::npos)
+        << out.status().message();
+}
+
+TEST_F(SecurityCurveTest, AllowedWorkerRendersTheSingleProcessBytesKnownByItsKey) {
+    MakeWorkerKey("alice", true);
+    Expected<FarmOutput> out = RenderWith(WorkerKeyFlags("alice"));
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    EXPECT_TRUE(SameBytes(out->image, *local_));
+    ASSERT_EQ(out->workers.size(), 1u);
+    EXPECT_EQ(out->workers[0].id, "alice/w1");
+}
+
+TEST_F(SecurityCurveTest, LocalWorkersNeedNoUserKeyBesideCurveRemoteOnes) {
+    MakeWorkerKey("alice", true);
+    FarmOptions options = CurveOptions();
+    options.localWorkers = 1;
+    options.waitForWorkers = 2;
+    Expected<FarmOutput> out = RenderWith(WorkerKeyFlags("alice"), 10, options);
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    EXPECT_TRUE(SameBytes(out->image, *local_));
+    std::vector<std::string> names;
+    for (const coordinator::WorkerStats& w : out->workers) names.push_back(w.id.substr(0, 6));
+    EXPECT_NE(std::find(names.begin(), names.end(), "local/"), names.end());
+    EXPECT_NE(std::find(names.begin(), names.end(), "alice/"), names.end());
+    // The throw-away key went no further than the coordinator's private folder.
+    EXPECT_EQ(std::distance(fs::directory_iterator(AllowList()), fs::directory_iterator()), 1);
+}
+
+TEST_F(SecurityCurveTest, WorkerWithoutKeyGetsNoJob) {
+    ExpectNoJobDone(RenderWith({"--insecure"}, 2));
+}
+
+TEST_F(SecurityCurveTest, WorkerWithWrongCoordinatorKeyGetsNoJob) {
+    MakeWorkerKey("alice", true);
+    MakeWorkerKey("impostor", false);  // alice is told the impostor is her coordinator
+    ExpectNoJobDone(RenderWith(WorkerKeyFlags("alice", "impostor"), 2));
+}
+
+TEST_F(SecurityCurveTest, WorkerNotOnTheAllowListGetsNoJobAndIsNamedRefused) {
+    MakeWorkerKey("mallory", false);
+    Expected<FarmOutput> out = RenderWith(WorkerKeyFlags("mallory"), 2);
+    ExpectNoJobDone(out);
+    EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"),
+              std::string::npos)
+        << out.status().message();
+}
+
+TEST_F(SecurityCurveTest, RevokedKeyIsRefusedOnItsNextConnection) {
+    MakeWorkerKey("alice", true);
+    FarmOptions options = CurveOptions();
+    std::vector<std::string> flags = WorkerKeyFlags("alice");
+    flags.push_back("--test-tile-delay-ms=30");  // 108 tiles: seconds, time to revoke mid-way
+    bool revoked = false;
+    std::string endpoint;
+    options.onProgress = [&](const coordinator::FarmProgress& p) {
+        if (revoked || p.tilesDone < 1 || workers_.empty()) return;
+        revoked = true;
+        fs::remove(AllowList() + "/alice.pub");
+        workers_[0]->Signal(SIGKILL);
+        workers_[0]->Wait(5);
+        workers_.push_back(StartWorker(endpoint, flags, "info"));
+    };
+    options.onListening = [&](const std::string& listening) {
+        endpoint = listening;
+        workers_.push_back(StartWorker(endpoint, flags, "info"));
+    };
+    options.workerTimeoutSeconds = 2;
+    Expected<FarmOutput> out = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    ASSERT_TRUE(revoked);
+    ASSERT_FALSE(out.ok()) << "the revoked worker finished the render";
+    EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"),
+              std::string::npos)
+        << out.status().message();
+}
+
+TEST_F(SecurityCurveTest, ListenOnTcpWithoutKeyFailsAndSaysHowToMakeKeys) {
+    FarmOptions options = TestOptions();
+    options.listen = "tcp://127.0.0.1:*";
+    Expected<FarmOutput> out = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    ASSERT_FALSE(out.ok());
+    EXPECT_NE(out.status().message().find("without --key"), std::string::npos);
+    EXPECT_NE(out.status().message().find("rayfarm keygen -o coordinator"), std::string::npos)
+        << out.status().message();
+}
+
+TEST_F(SecurityCurveTest, InsecureListenStillRendersTheSameBytes) {
+    FarmOptions options = TestOptions();
+    options.listen = "tcp://127.0.0.1:*";
+    options.insecure = true;
+    Expected<FarmOutput> out = RenderWith({"--insecure"}, 10, options);
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    EXPECT_TRUE(SameBytes(out->image, *local_));
+    EXPECT_EQ(out->workers[0].id, "w1");
+}
+
+TEST_F(SecurityCurveTest, WorkerRefusesTcpWithoutKeysOrInsecure) {
+    ChildProcess worker(WorkerBinary(), {"--connect", "tcp://127.0.0.1:1", "--once"},
+                        Path("refused.log"));
+    std::optional<int> status = worker.Wait(10);
+    ASSERT_TRUE(status.has_value());
+    EXPECT_EQ(WEXITSTATUS(*status), worker::kExitUsage);
+    EXPECT_NE(ReadFile(Path("refused.log")).find("rayfarm keygen -o NAME"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rayfarm::farmtest
