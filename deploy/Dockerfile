@@ -1,6 +1,8 @@
 # A rayfarm-worker image: Debian 12, built with the project's own dependency script.
 #   docker build -f deploy/Dockerfile -t rayfarm .          (from the repository root)
-#   docker run --rm rayfarm --connect tcp://render-host:5555 --threads 8
+#   docker run --rm --user "$(id -u)" -v "$PWD/keys:/keys:ro" rayfarm \
+#       --connect tcp://render-host:5555 --threads 8 \
+#       --key /keys/worker1.key --coordinator-key /keys/coordinator.pub
 # Build from a git checkout (.git in the context): CMake stamps the git revision into the
 # binaries as the build id that coordinator and workers compare. The same image also holds
 # the rayfarm command for a coordinator (see deploy/k8s/).

@@ -5,6 +5,8 @@
 #   kubectl apply -f deploy/k8s/
 # (Scene assets -- includes, meshes, textures -- go into the same ConfigMap, keyed by the
 # names the scene uses.)
+# Keys (deploy/README.md, "Keys"): the Secret "rayfarm-coordinator-key" holds coordinator.key,
+# "rayfarm-authorized-workers" the admitted workers' NAME.pub files.
 apiVersion: v1
 kind: Service
 metadata:
@@ -39,13 +41,21 @@ spec:
         app: rayfarm-coordinator
     spec:
       restartPolicy: Never
+      securityContext:
+        fsGroup: 10001  # makes the Secrets' files readable by the image's user
       containers:
         - name: coordinator
           image: rayfarm:latest
-          command: ["/usr/local/bin/rayfarm"]
-          args: ["render", "/scene/scene.sdl", "-o", "/out/image.png",
-                 "--listen", "tcp://*:5555", "--worker-timeout", "120",
-                 "--stats", "/out/stats.json"]
+          # A Secret's files are group-readable, which the key check refuses for a secret key:
+          # copy it 0600 into memory first.
+          command: ["/bin/sh", "-c"]
+          args:
+            - >-
+              install -m 600 /secrets/coordinator.key /run/rayfarm/coordinator.key &&
+              exec /usr/local/bin/rayfarm render /scene/scene.sdl -o /out/image.png
+              --listen 'tcp://*:5555' --key /run/rayfarm/coordinator.key
+              --authorized-workers /authorized-workers --worker-timeout 120
+              --stats /out/stats.json
           ports:
             - containerPort: 5555
           resources:
@@ -53,7 +63,21 @@ spec:
           volumeMounts:
             - {name: scene, mountPath: /scene, readOnly: true}
             - {name: out, mountPath: /out}
+            - {name: key, mountPath: /secrets, readOnly: true}
+            - {name: authorized-workers, mountPath: /authorized-workers, readOnly: true}
+            - {name: run, mountPath: /run/rayfarm}
       volumes:
+        - name: key
+          secret:
+            secretName: rayfarm-coordinator-key
+        # Updated in place when the Secret changes: removing a key revokes that worker.
+        - name: authorized-workers
+          secret:
+            secretName: rayfarm-authorized-workers
+        - name: run
+          emptyDir:
+            medium: Memory
+            sizeLimit: 1Mi
         - name: scene
           configMap:
             name: rayfarm-scene

@@ -1,6 +1,8 @@
 # Render workers: they connect to the Service of coordinator.yaml, reconnect with back-off
 # while no render runs, and serve each new Job in turn (they cache scenes by content hash).
 # Scale with: kubectl scale deployment rayfarm-worker --replicas=16
+# Keys: the Secret "rayfarm-worker-key" holds worker.key and coordinator.pub (deploy/README.md,
+# "Keys"); the replicas share that key and the coordinator admits its .pub.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -17,10 +19,20 @@ spec:
     spec:
       # SIGTERM makes a worker hand its tiles back; give it time to finish saying so.
       terminationGracePeriodSeconds: 30
+      securityContext:
+        fsGroup: 10001  # makes the Secret's files readable by the worker's user
       containers:
         - name: worker
           image: rayfarm:latest
-          args: ["--connect", "tcp://rayfarm-coordinator:5555", "--threads", "2"]
+          # A Secret's files are group-readable, which the key check refuses for a secret key:
+          # copy it 0600 into memory first.
+          command: ["/bin/sh", "-c"]
+          args:
+            - >-
+              install -m 600 /secrets/worker.key /run/rayfarm/worker.key &&
+              exec /usr/local/bin/rayfarm-worker --connect tcp://rayfarm-coordinator:5555
+              --threads 2 --key /run/rayfarm/worker.key
+              --coordinator-key /secrets/coordinator.pub
           resources:
             requests: {cpu: "2", memory: "1Gi"}
             limits: {cpu: "2", memory: "2Gi"}
@@ -29,3 +41,14 @@ spec:
             runAsUser: 10001
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
+          volumeMounts:
+            - {name: keys, mountPath: /secrets, readOnly: true}
+            - {name: run, mountPath: /run/rayfarm}
+      volumes:
+        - name: keys
+          secret:
+            secretName: rayfarm-worker-key
+        - name: run
+          emptyDir:
+            medium: Memory
+            sizeLimit: 1Mi

@@ -2,6 +2,9 @@
 # One farm render on a Slurm allocation: the coordinator runs in the batch step (on the first
 # node), one rayfarm-worker per node uses every CPU Slurm gives it.
 #   sbatch --nodes=8 deploy/slurm/rayfarm.sbatch scenes/showcase.sdl out/showcase.png
+# Keys: $RAYFARM_KEYS (default ~/.rayfarm, on the shared file system, mode 0700) holds
+# coordinator.key, coordinator.pub, worker.key and authorized-workers/worker.pub, made once
+# with rayfarm keygen (deploy/README.md, "Keys"); every node runs as you and reads them there.
 #SBATCH --job-name=rayfarm
 #SBATCH --nodes=4
 #SBATCH --ntasks-per-node=1
@@ -14,16 +17,19 @@ scene=${1:?usage: sbatch rayfarm.sbatch SCENE OUTPUT}
 output=${2:?usage: sbatch rayfarm.sbatch SCENE OUTPUT}
 bin=${RAYFARM_BIN:-$(dirname "$(command -v rayfarm)")}
 port=${RAYFARM_PORT:-5555}
+keys=${RAYFARM_KEYS:-$HOME/.rayfarm}
 coordinator=$(scontrol show hostnames "$SLURM_JOB_NODELIST" | head -n 1)
 
 # --once: each worker exits when the render is over, so the step (and the job) ends.
 srun --ntasks="$SLURM_JOB_NUM_NODES" --ntasks-per-node=1 --cpus-per-task="$SLURM_CPUS_PER_TASK" \
     "$bin/rayfarm-worker" --connect "tcp://$coordinator:$port" \
+    --key "$keys/worker.key" --coordinator-key "$keys/coordinator.pub" \
     --threads "$SLURM_CPUS_PER_TASK" --once &
 workers=$!
 
 status=0
 "$bin/rayfarm" render "$scene" -o "$output" --listen "tcp://*:$port" \
+    --key "$keys/coordinator.key" --authorized-workers "$keys/authorized-workers" \
     --worker-timeout 300 --stats "${output%.*}.stats.json" || status=$?
 # On failure the workers were not released: stop them.
 [ "$status" -eq 0 ] || kill "$workers" 2>/dev/null || true
