@@ -39,12 +39,23 @@ Status FileParser::ParseBlock(const Token& keyword, std::span<const ParamSpec> s
         if (key.kind == TokenKind::kEnd) {
             return Unexpected(key, "'}' to close the " + block + " opened at " + LocText(open.loc));
         }
+        // A '}' forgotten in the middle of a file shows up at the next block's '{' or
+        // keyword; name the block that is still open, and where it opened.
+        const std::string unclosed =
+            ": the " + block + " opened at " + LocText(open.loc) + " is missing its '}'";
+        if (key.kind == TokenKind::kOpenBrace) {
+            return ErrorAt(key.loc, "unexpected '{' inside a " + block + unclosed);
+        }
         if (key.kind != TokenKind::kIdentifier) {
             return Unexpected(key, "a parameter name of " + block + " or '}'");
         }
         const ParamSpec* spec = nullptr;
         for (const ParamSpec& s : specs) {
             if (key.text == s.name) spec = &s;
+        }
+        if (spec == nullptr && IsTopLevelKeyword(key.text)) {
+            return ErrorAt(key.loc, "'" + key.text + "' begins a statement, not a parameter of " +
+                                        block + unclosed);
         }
         if (spec == nullptr) {
             return ErrorAt(key.loc, "unknown parameter '" + key.text + "' in " + block +

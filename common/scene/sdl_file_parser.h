@@ -26,6 +26,10 @@
 
 namespace rayfarm::scene::sdl {
 
+// The words that begin a statement; IsTopLevelKeyword says whether `word` is one.
+const std::vector<std::string>& TopLevelKeywords();
+bool IsTopLevelKeyword(const std::string& word);
+
 // Shared state across the files of one scene.
 struct ParseState {
     explicit ParseState(FileSource& f) : files(f) {}

@@ -1,12 +1,13 @@
 #include "common/scene/sdl_parser.h"
 
+#include <algorithm>
+
 #include "common/scene/file_loc.h"
 #include "common/scene/sdl_file_parser.h"
 #include "common/scene/suggest.h"
 
 namespace rayfarm::scene {
 namespace sdl {
-namespace {
 
 const std::vector<std::string>& TopLevelKeywords() {
     static const std::vector<std::string> kKeywords{
@@ -15,7 +16,10 @@ const std::vector<std::string>& TopLevelKeywords() {
     return kKeywords;
 }
 
-}  // namespace
+bool IsTopLevelKeyword(const std::string& word) {
+    const std::vector<std::string>& keywords = TopLevelKeywords();
+    return std::find(keywords.begin(), keywords.end(), word) != keywords.end();
+}
 
 Status FileParser::ParseFileText(ParseState& state, const std::string& text,
                                  const std::string& name) {

@@ -163,6 +163,13 @@ TEST(SdlParser, SyntaxErrorsSayWhatWasExpected) {
     EXPECT_EQ(ErrorOf("sphere {\n  center 0 0 0 radius 1\n"),
               "dir/s.sdl:3:1: error: expected '}' to close the sphere opened at dir/s.sdl:1:8, "
               "got end of file");
+    // A '}' missing mid-file names the open block, not the next one's first word.
+    EXPECT_EQ(ErrorOf("material red { kd 1 0 0\nmaterial blue { kd 0 0 1 }"),
+              "dir/s.sdl:2:1: error: 'material' begins a statement, not a parameter of material "
+              "red: the material red opened at dir/s.sdl:1:14 is missing its '}'");
+    EXPECT_EQ(ErrorOf("sphere { center 0 0 0 radius 1\nmaterial m { kd 1 }"),
+              "dir/s.sdl:2:12: error: unexpected '{' inside a sphere: the sphere opened at "
+              "dir/s.sdl:1:8 is missing its '}'");
     EXPECT_EQ(ErrorOf("sphere { 1 }"),
               "dir/s.sdl:1:10: error: expected a parameter name of sphere or '}', got '1'");
     EXPECT_EQ(ErrorOf("{"),
