@@ -100,6 +100,7 @@ public:
         for (;;) {
             const NffToken directive = tokens_.Next();
             if (directive.AtEnd()) break;
+            entity_ = directive;
             RAYFARM_RETURN_IF_ERROR(ParseDirective(directive));
         }
         Finish();
@@ -127,8 +128,19 @@ private:
         return ErrorAt(FileLoc{name_, at.line, at.column}, message);
     }
 
-    // `expected <what>, got '<token>'`, the SDL parser's wording.
+    // `expected <what>, got '<token>'`, the SDL parser's wording. An entity cut short (the
+    // next directive, or the end of the file, where a number should be) is reported at its
+    // own line, saying what it lacks: the next line is not where the mistake is.
     Status Unexpected(const NffToken& got, std::string_view what) const {
+        if (got.line > entity_.line && (got.AtEnd() || IsDirective(got.text))) {
+            std::string message = "this '" + std::string(entity_.text) + "' lacks ";
+            message += what;
+            message += got.AtEnd() ? ": the file ends first"
+                                   : ": the next entity, '" + std::string(got.text) +
+                                         "', begins at " + std::to_string(got.line) + ":" +
+                                         std::to_string(got.column);
+            return Fail(entity_, message);
+        }
         std::string message = "expected ";
         message += what;
         message += ", got ";
@@ -142,6 +154,11 @@ private:
             message += '\'';
         }
         return Fail(got, message);
+    }
+
+    static bool IsDirective(std::string_view word) {
+        return word == "v" || word == "b" || word == "l" || word == "f" || word == "c" ||
+               word == "s" || word == "p" || word == "pp";
     }
 
     // --- values -------------------------------------------------------------------------
@@ -257,10 +274,8 @@ private:
             {&view.from, "from"}, {&view.at, "at"}, {&view.up, "up"}, {&view.angle, "angle"}};
         for (const auto& [slot, keyword] : required) {
             if (!slot->has_value()) {
-                return Unexpected(tokens_.Peek(), std::string("'") + keyword +
-                                                      "' in the viewpoint that began at " +
-                                                      std::to_string(directive.line) + ":" +
-                                                      std::to_string(directive.column));
+                return Fail(directive, std::string("this viewpoint 'v' lacks its '") + keyword +
+                                           "' line");
             }
         }
         return Status::Ok();
@@ -480,6 +495,7 @@ private:
     std::string name_;
     Scene scene_;
     bool haveView_ = false;
+    NffToken entity_;  // the directive being parsed, where an entity cut short is reported
     int fillCount_ = 0;
     std::optional<uint32_t> currentMaterial_;
     std::optional<size_t> flatMesh_, smoothMesh_;  // of the current `f` run

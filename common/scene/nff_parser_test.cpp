@@ -263,8 +263,13 @@ TEST(NffParser, ErrorsNameFileLineAndColumn) {
               "e.nff:1:7: error: expected a sphere centre (a number), got '-1e999'");
     EXPECT_EQ(ParseError("s 0 0 0"),
               "e.nff:1:8: error: expected a sphere radius (a number > 0), got end of file");
+    // An entity cut short is reported at its own line, with what it lacks.
     EXPECT_EQ(ParseError("p 3\n0 0 0\n1 0 0\n"),
-              "e.nff:4:1: error: expected a vertex coordinate (a number), got end of file");
+              "e.nff:1:1: error: this 'p' lacks a vertex coordinate (a number): the file ends "
+              "first");
+    EXPECT_EQ(ParseError("b 0 0 0\ns 0 0 0\ns 0 0 0 1\n"),
+              "e.nff:2:1: error: this 's' lacks a sphere radius (a number > 0): the next entity, "
+              "'s', begins at 3:1");
     EXPECT_EQ(ParseError("c 0 0 0 -1 0 0 1 1\n"),
               "e.nff:1:9: error: expected a cone base radius (a number >= 0), got '-1'");
     EXPECT_EQ(ParseError("c 0 0 0 0 0 0 1 0\n"), "e.nff:1:1: error: cone has two zero radii");
@@ -278,7 +283,8 @@ TEST(NffParser, ErrorsNameFileLineAndColumn) {
     EXPECT_EQ(ParseError("f 1 -1 1 0.5 0.5 10 0 0\n"),
               "e.nff:1:5: error: expected a fill colour (a number >= 0), got '-1'");
     EXPECT_EQ(ParseError("l 1 2 3 1 1\ns 0 0 0 1\n"),
-              "e.nff:2:1: error: expected a light colour (a number >= 0), got 's'");
+              "e.nff:1:1: error: this 'l' lacks a light colour (a number >= 0): the next entity, "
+              "'s', begins at 2:1");
     EXPECT_EQ(ParseError("v from 0 0 5 at 0 0 0 up 0 1 0 angle 180\n"),
               "e.nff:1:38: error: expected a view angle in degrees (in (0, 180)), got '180'");
     EXPECT_EQ(ParseError("v from 0 0 5 at 0 0 0 up 0 1 0 angle 45 resolution 0 512\n"),
@@ -287,7 +293,7 @@ TEST(NffParser, ErrorsNameFileLineAndColumn) {
     EXPECT_EQ(ParseError("v from 0 0 5 at 0 0 0 up 0 1 0 angle 45 resolution 512 16385\n"),
               "e.nff:1:56: error: expected an image height (an integer <= 16384), got '16385'");
     EXPECT_EQ(ParseError("v from 0 0 5 at 0 0 0 up 0 1 0\ns 0 0 0 1\n"),
-              "e.nff:2:1: error: expected 'angle' in the viewpoint that began at 1:1, got 's'");
+              "e.nff:1:1: error: this viewpoint 'v' lacks its 'angle' line");
     EXPECT_EQ(ParseError("v from 0 0 5 from 0 0 5\n"),
               "e.nff:1:14: error: 'from' given twice in one viewpoint");
     const std::string view = "v from 0 0 5 at 0 0 0 up 0 1 0 angle 45\n";
