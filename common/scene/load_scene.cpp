@@ -19,10 +19,34 @@ Expected<SceneFormat> ParseFormatName(const std::string& name) {
     return Status::Error("unknown scene format '" + name + "' (use sdl or nff)");
 }
 
+namespace {
+
+bool IsDefaultCamera(const Camera& camera) {
+    const Camera defaults;
+    return camera.eye == defaults.eye && camera.lookAt == defaults.lookAt &&
+           camera.up == defaults.up && camera.verticalFovDegrees == defaults.verticalFovDegrees;
+}
+
+}  // namespace
+
+Status CheckSomethingToRender(const Scene& scene, const std::string& path) {
+    if (!scene.spheres.empty() || !scene.planes.empty() || !scene.meshes.empty() ||
+        !scene.cones.empty()) {
+        return Status::Ok();
+    }
+    return Status::Error(path + ": error: the scene has no objects (no sphere, plane, triangle, "
+                                "mesh or cone)" +
+                         (IsDefaultCamera(scene.camera) ? " and no camera" : "") +
+                         ": nothing to render");
+}
+
 Expected<Scene> LoadScene(const std::string& path, SceneFormat format, FileSource& files) {
     const std::string resolved = files.Resolve("", path);
-    return format == SceneFormat::kNff ? ParseNffFile(resolved, files)
-                                       : ParseSdlFile(resolved, files);
+    Expected<Scene> scene = format == SceneFormat::kNff ? ParseNffFile(resolved, files)
+                                                        : ParseSdlFile(resolved, files);
+    if (!scene) return scene;
+    RAYFARM_RETURN_IF_ERROR(CheckSomethingToRender(*scene, resolved));
+    return scene;
 }
 
 }  // namespace rayfarm::scene
