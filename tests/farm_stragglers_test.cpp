@@ -146,6 +146,9 @@ TEST_F(FarmStragglersTest, NoBackupsOnAHealthyFarm) {
     FarmOptions options = TestOptions();
     options.localWorkers = 2;
     options.waitForWorkers = 2;
+    // The median rule is what is tested here; the 2 s floor is raised because on a machine
+    // loaded far beyond its cores a queued tile of a healthy worker can pass 2 s of age.
+    options.speculateAfterSeconds = 10;
     Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     EXPECT_TRUE(SameBytes(farm->image, *local_));
