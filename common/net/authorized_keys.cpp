@@ -44,22 +44,31 @@ Expected<AuthorizedKeys> AuthorizedKeys::Open(const std::string& directory) {
 }
 
 std::optional<std::string> AuthorizedKeys::Authorize(const CurveKey& key) {
-    Status listed = Refresh();
-    if (!listed.ok()) {
-        // Fail closed: what the directory said before is no longer known to be true.
-        if (listed.message() != lastListingError_) {
-            spdlog::error("authorized workers: {}; refusing every worker until it can be read",
-                          listed.message());
-            lastListingError_ = listed.message();
-        }
-        files_.clear();
-        nameByKey_.clear();
-        return std::nullopt;
-    }
-    lastListingError_.clear();
+    RefreshOrForgetAll();
     auto found = nameByKey_.find(key.z85());
     if (found == nameByKey_.end()) return std::nullopt;
     return found->second;
+}
+
+std::unordered_map<std::string, std::string> AuthorizedKeys::AdmittedNow() {
+    RefreshOrForgetAll();
+    return nameByKey_;
+}
+
+void AuthorizedKeys::RefreshOrForgetAll() {
+    Status listed = Refresh();
+    if (listed.ok()) {
+        lastListingError_.clear();
+        return;
+    }
+    // Fail closed: what the directory said before is no longer known to be true.
+    if (listed.message() != lastListingError_) {
+        spdlog::error("authorized workers: {}; refusing every worker until it can be read",
+                      listed.message());
+        lastListingError_ = listed.message();
+    }
+    files_.clear();
+    nameByKey_.clear();
 }
 
 Status AuthorizedKeys::Refresh() {
@@ -123,8 +132,7 @@ Status AuthorizedKeys::Refresh() {
         }
         if (it->second.key) {
             spdlog::info(
-                "authorized workers: {}{} was removed: key {} is revoked for new "
-                "connections",
+                "authorized workers: {}{} was removed: key {} is revoked",
                 it->first, kPublicKeySuffix, it->second.key->Abbreviated());
         }
         it = files_.erase(it);

@@ -16,11 +16,12 @@ namespace rayfarm::net {
 // The allow-list of CURVE clients: a directory of NAME.pub files, one public key each. NAME
 // (the file's stem) is how the coordinator knows that peer from then on. The directory is
 // read again before every decision, so adding a file admits a key and removing it revokes the
-// key for its next connection, with no restart and no signal. Hidden files and files not
-// ending in .pub are not keys; a file that is not a valid key is logged once (until it
-// changes) and admits nobody.
+// key for its next connection, with no restart and no signal (and, through AdmittedNow, which
+// the coordinator calls every few seconds, for the connections it already has). Hidden files
+// and files not ending in .pub are not keys; a file that is not a valid key is logged once
+// (until it changes) and admits nobody.
 //
-// Not thread-safe: one thread (the ZAP handler's) owns it.
+// Not thread-safe: its owner (ZapAuthenticator) serialises the calls.
 class AuthorizedKeys {
 public:
     // The directory holds at most this many .pub files; more are ignored, with a warning.
@@ -38,6 +39,11 @@ public:
     // read again: a call costs one listing and one stat per file. When the directory has
     // become unreadable nobody is authorised, and that is logged once.
     std::optional<std::string> Authorize(const CurveKey& key);
+
+    // Reads the directory again, as Authorize does, and returns every key it admits now (Z85)
+    // with its NAME: what a connection admitted earlier is checked against, so that removing
+    // a file can revoke the connections its key already has.
+    std::unordered_map<std::string, std::string> AdmittedNow();
 
     size_t size() const { return nameByKey_.size(); }  // keys allowed after the last reading
     const std::string& directory() const { return directory_; }
@@ -59,6 +65,8 @@ private:
         std::optional<CurveKey> key;  // empty: the file is not a valid key (already logged)
     };
 
+    // Refresh, failing closed: when the directory cannot be listed, nobody is admitted.
+    void RefreshOrForgetAll();
     // Lists the directory and re-reads what changed; error when it cannot be listed.
     Status Refresh();
     void RebuildIndex();

@@ -69,6 +69,23 @@ TEST_F(AuthorizedKeysTest, RemovingAFileRevokesAndAddingOneAdmitsAtOnce) {
     EXPECT_EQ(keys->Authorize(carol.publicKey), "carol");
 }
 
+TEST_F(AuthorizedKeysTest, AdmittedNowListsEveryKeyWithItsNameAsTheDirectoryIsNow) {
+    const CurveKeyPair alice = Authorize("alice");
+    const CurveKeyPair bob = Authorize("bob");
+    Expected<AuthorizedKeys> keys = AuthorizedKeys::Open(dir_.string());
+    ASSERT_TRUE(keys.ok());
+    std::unordered_map<std::string, std::string> admitted = keys->AdmittedNow();
+    EXPECT_EQ(admitted.size(), 2u);
+    EXPECT_EQ(admitted[alice.publicKey.z85()], "alice");
+    EXPECT_EQ(admitted[bob.publicKey.z85()], "bob");
+    fs::remove(dir_ / "alice.pub");
+    admitted = keys->AdmittedNow();
+    EXPECT_EQ(admitted.count(alice.publicKey.z85()), 0u);
+    EXPECT_EQ(admitted.size(), 1u);
+    fs::remove_all(dir_);  // unreadable: nobody, not the last list
+    EXPECT_TRUE(keys->AdmittedNow().empty());
+}
+
 TEST_F(AuthorizedKeysTest, ReplacingAFilesKeyRevokesTheOldKey) {
     const CurveKeyPair first = Authorize("alice");
     Expected<AuthorizedKeys> keys = AuthorizedKeys::Open(dir_.string());

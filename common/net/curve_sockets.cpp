@@ -34,4 +34,9 @@ std::string AuthenticatedName(const zmq::message_t& message) {
     return userId ? std::string(userId) : std::string();
 }
 
+std::string AuthenticatedKey(const zmq::message_t& message) {
+    const char* key = zmq_msg_gets(message.handle(), kAuthenticatedKeyProperty);
+    return key ? std::string(key) : std::string();
+}
+
 }  // namespace rayfarm::net

@@ -29,4 +29,12 @@ void MakeCurveClient(zmq::socket_t& socket, const CurveKeyPair& clientKeys,
 // NAME of the client's NAME.pub); empty when the connection was not vetted by ZAP.
 std::string AuthenticatedName(const zmq::message_t& message);
 
+// The ZAP metadata property in which the ZAP handler hands on the client's public key (Z85),
+// so that a connection can be checked against the allow-list again after it was admitted.
+inline constexpr const char* kAuthenticatedKeyProperty = "X-Curve-Public-Key";
+
+// The client's public key (Z85) of the connection `message` came on; empty when the
+// connection was not vetted by ZAP.
+std::string AuthenticatedKey(const zmq::message_t& message);
+
 }  // namespace rayfarm::net

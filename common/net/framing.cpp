@@ -146,6 +146,7 @@ bool ReceiveFrom(zmq::socket_t& router, Incoming* incoming, WireCounters* counte
     *incoming = Incoming{};
     incoming->peer = parts[0].to_string();
     incoming->authenticatedName = AuthenticatedName(parts.back());
+    incoming->authenticatedKey = AuthenticatedKey(parts.back());
     Count(parts, 1, incoming, counters);
     if (parts.size() != 2) {
         incoming->status = Status::Error("message of " + std::to_string(parts.size() - 1) +

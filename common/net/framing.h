@@ -28,6 +28,7 @@ struct Incoming {
     // The ZAP User-Id of the sender's connection (AuthenticatedName: its key's NAME under
     // CURVE), empty on a socket without an authenticator. ROUTER side only.
     std::string authenticatedName;
+    std::string authenticatedKey;  // and its public key (Z85); empty likewise
     proto::Envelope envelope;
     Status status;  // not ok: the frame is not a usable Envelope (envelope is empty)
     size_t bytes = 0;

@@ -30,6 +30,19 @@ std::string Printable(const zmq::message_t& frame) {
     return text;
 }
 
+// A ZAP reply's metadata frame (ZMTP 3 property encoding) with one property: a one-byte name
+// length, the name, a four-byte big-endian value length, the value.
+zmq::message_t MetadataFrame(std::string_view name, std::string_view value) {
+    std::string bytes;
+    bytes += static_cast<char>(name.size());
+    bytes += name;
+    for (int shift = 24; shift >= 0; shift -= 8) {
+        bytes += static_cast<char>((value.size() >> shift) & 0xff);
+    }
+    bytes += value;
+    return zmq::message_t(bytes.data(), bytes.size());
+}
+
 bool FrameIs(const zmq::message_t& frame, std::string_view text) {
     return frame.size() == text.size() && std::memcmp(frame.data(), text.data(), text.size()) == 0;
 }
@@ -118,7 +131,8 @@ void ZapAuthenticator::Serve() {
         reply[2] = zmq::message_t(verdict.code, std::strlen(verdict.code));
         reply[3] = zmq::message_t(verdict.text, std::strlen(verdict.text));
         reply[4] = zmq::message_t(verdict.userId.data(), verdict.userId.size());
-        reply[5] = zmq::message_t();  // no metadata
+        reply[5] = verdict.key.empty() ? zmq::message_t()
+                                       : MetadataFrame(kAuthenticatedKeyProperty, verdict.key);
         try {
             zmq::send_multipart(handler_, reply);
         } catch (const zmq::error_t& e) {
@@ -131,7 +145,7 @@ ZapAuthenticator::Verdict ZapAuthenticator::Decide(const std::vector<zmq::messag
     if (request.size() < kZapRequestFrames - 1 || !FrameIs(request[0], kZapVersion)) {
         refused_.fetch_add(1, std::memory_order_relaxed);
         LogRefusal("refused a connection: a ZAP request this authenticator cannot read");
-        return {"500", "malformed ZAP request", ""};
+        return {"500", "malformed ZAP request", "", ""};
     }
     const zmq::message_t& domain = request[2];
     const std::string address = Printable(request[3]);
@@ -140,20 +154,20 @@ ZapAuthenticator::Verdict ZapAuthenticator::Decide(const std::vector<zmq::messag
         refused_.fetch_add(1, std::memory_order_relaxed);
         LogRefusal("refused a " + Printable(mechanism) + " connection from " + address +
                    ": only CURVE clients with an authorized key are admitted");
-        return {"400", "CURVE only", ""};
+        return {"400", "CURVE only", "", ""};
     }
     if (!FrameIs(domain, kZapDomain)) {
         refused_.fetch_add(1, std::memory_order_relaxed);
         LogRefusal("refused a connection from " + address + " on the unknown ZAP domain '" +
                    Printable(domain) + "'");
-        return {"400", "unknown domain", ""};
+        return {"400", "unknown domain", "", ""};
     }
     const zmq::message_t& credentials = request[6];
     if (credentials.size() != CurveKey::kBinaryLength) {
         refused_.fetch_add(1, std::memory_order_relaxed);
         LogRefusal("refused a connection from " + address + ": CURVE credentials of " +
                    std::to_string(credentials.size()) + " bytes");
-        return {"400", "bad credentials", ""};
+        return {"400", "bad credentials", "", ""};
     }
     std::array<uint8_t, CurveKey::kBinaryLength> bytes{};
     std::memcpy(bytes.data(), credentials.data(), bytes.size());
@@ -162,16 +176,30 @@ ZapAuthenticator::Verdict ZapAuthenticator::Decide(const std::vector<zmq::messag
     for (const auto& [admittedName, admittedKey] : alsoAdmitted_) {
         if (admittedKey == key) name = admittedName;
     }
-    if (!name) name = keys_.Authorize(key);
+    if (!name) {
+        const std::lock_guard<std::mutex> lock(keysMutex_);
+        name = keys_.Authorize(key);
+    }
     if (!name) {
         refused_.fetch_add(1, std::memory_order_relaxed);
         LogRefusal("refused a worker from " + address + ": key " + key.Abbreviated() +
                    " is not in " + keys_.directory());
-        return {"400", "key not authorized", ""};
+        return {"400", "key not authorized", "", ""};
     }
     accepted_.fetch_add(1, std::memory_order_relaxed);
     spdlog::info("admitted worker {} (key {}) from {}", *name, key.Abbreviated(), address);
-    return {"200", "OK", *name};
+    return {"200", "OK", *name, key.z85()};
+}
+
+std::unordered_map<std::string, std::string> ZapAuthenticator::AdmittedNow() {
+    std::unordered_map<std::string, std::string> admitted;
+    {
+        const std::lock_guard<std::mutex> lock(keysMutex_);
+        admitted = keys_.AdmittedNow();
+    }
+    // The in-memory keys win, as in Decide.
+    for (const auto& [name, key] : alsoAdmitted_) admitted[key.z85()] = name;
+    return admitted;
 }
 
 void ZapAuthenticator::LogRefusal(const std::string& line) {

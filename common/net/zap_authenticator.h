@@ -4,8 +4,10 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
+#include <unordered_map>
 #include <zmq.hpp>
 
 #include "common/net/authorized_keys.h"
@@ -20,13 +22,16 @@ namespace rayfarm::net {
 // removing a file revokes that key for its next connection). An admitted connection gets
 // the key's NAME as its ZAP User-Id, which libzmq attaches to every message from it
 // (AuthenticatedName): the coordinator knows a worker by its key, never by a name the worker
-// claims. Every refusal is logged with the peer's address and the start of its key.
+// claims; the client's public key travels with it (AuthenticatedKey), so that AdmittedNow can
+// tell the broker which connections a removed file revokes. Every refusal is logged with the
+// peer's address and the start of its key.
 //
 // It runs on a thread of its own with its own REP socket, rather than polled by the broker
 // loop, because libzmq holds each handshake until the answer comes: on its own thread the
-// answer never waits for the broker's work (assembling tiles, writing files), the directory
-// listing never stalls the broker, and the broker loop stays as it is. The two share nothing
-// but two counters; the verdict travels to the broker through libzmq's message metadata.
+// answer never waits for the broker's work (assembling tiles, writing files), and the broker
+// loop stays as it is. The two share two counters and the allow-list, under a mutex that the
+// broker takes only every few seconds (AdmittedNow); the verdict travels to the broker
+// through libzmq's message metadata.
 //
 // What it keeps is bounded: the allow-list (AuthorizedKeys::kMaxKeyFiles), no per-peer state,
 // and refusal log lines at most kRefusalLinesPerSecond (the rest are counted in one line).
@@ -49,6 +54,11 @@ public:
     ZapAuthenticator(const ZapAuthenticator&) = delete;
     ZapAuthenticator& operator=(const ZapAuthenticator&) = delete;
 
+    // Reads the allow-list directory again and returns every key admitted now (Z85 -> NAME),
+    // the in-memory ones included: a connection whose key is missing, or under another
+    // NAME, has been revoked. Thread-safe; takes one directory listing.
+    std::unordered_map<std::string, std::string> AdmittedNow();
+
     uint64_t accepted() const { return accepted_.load(std::memory_order_relaxed); }
     uint64_t refused() const { return refused_.load(std::memory_order_relaxed); }
 
@@ -61,11 +71,13 @@ private:
         const char* code;
         const char* text;
         std::string userId;
+        std::string key;  // the admitted client's public key (Z85), handed on as metadata
     };
     Verdict Decide(const std::vector<zmq::message_t>& request);
     void LogRefusal(const std::string& line);
     void FlushSuppressedRefusals(Clock::time_point now);
 
+    std::mutex keysMutex_;  // keys_ is read by the handler's thread and by AdmittedNow
     AuthorizedKeys keys_;
     std::map<std::string, CurveKey> alsoAdmitted_;  // NAME -> key, fixed at Start
     zmq::socket_t handler_;       // REP on inproc://zeromq.zap.01, used by thread_ only

@@ -113,6 +113,7 @@ protected:
         if (parts.size() != 2) return "";
         EXPECT_EQ(parts[1].to_string(), "hello");
         const std::string name = AuthenticatedName(parts[1]);
+        lastKey_ = AuthenticatedKey(parts[1]);
         std::array<zmq::message_t, 2> reply{zmq::message_t(parts[0].data(), parts[0].size()),
                                             zmq::message_t(std::string("welcome"))};
         EXPECT_TRUE(zmq::send_multipart(router_, reply).has_value());
@@ -129,6 +130,7 @@ protected:
     std::unique_ptr<ZapAuthenticator> authenticator_;
     zmq::socket_t router_, monitor_;
     std::string endpoint_;
+    std::string lastKey_;  // AuthenticatedKey of the last message ExchangeWith received
 };
 
 TEST_F(ZapAuthenticatorTest, AllowedClientExchangesMessagesAndIsKnownByItsKeysName) {
@@ -138,6 +140,20 @@ TEST_F(ZapAuthenticatorTest, AllowedClientExchangesMessagesAndIsKnownByItsKeysNa
     EXPECT_EQ(NextHandshakeEvent(), ZMQ_EVENT_HANDSHAKE_SUCCEEDED);
     EXPECT_EQ(authenticator_->accepted(), 1u);
     EXPECT_EQ(authenticator_->refused(), 0u);
+}
+
+// The key travels with the name, so that the broker can check a connection again after its
+// handshake; AdmittedNow then says when that key's file is gone.
+TEST_F(ZapAuthenticatorTest, AdmittedConnectionCarriesItsKeyAndAdmittedNowSeesItRemoved) {
+    const CurveKeyPair alice = Authorize("alice");
+    zmq::socket_t client = Client(&alice, serverKeys_.publicKey);
+    EXPECT_EQ(ExchangeWith(client), "alice");
+    EXPECT_EQ(lastKey_, alice.publicKey.z85());
+    std::unordered_map<std::string, std::string> admitted = authenticator_->AdmittedNow();
+    ASSERT_EQ(admitted.count(lastKey_), 1u);
+    EXPECT_EQ(admitted[lastKey_], "alice");
+    fs::remove(dir_ / "alice.pub");
+    EXPECT_EQ(authenticator_->AdmittedNow().count(lastKey_), 0u);
 }
 
 TEST_F(ZapAuthenticatorTest, UnknownKeyGetsNothing) {
@@ -209,6 +225,7 @@ TEST_F(ZapAuthenticatorTest, PlainSocketOfTheSameContextIsNotVetted) {
     (void)zmq::recv_multipart(plainRouter, std::back_inserter(parts));
     ASSERT_EQ(parts.size(), 2u);
     EXPECT_EQ(AuthenticatedName(parts[1]), "");
+    EXPECT_EQ(AuthenticatedKey(parts[1]), "");
     EXPECT_EQ(authenticator_->accepted() + authenticator_->refused(), 0u);
 }
 
