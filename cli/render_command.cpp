@@ -266,7 +266,7 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode) {
                     "coordinator); encrypts and authenticates every worker connection");
     cmd->add_option("--authorized-workers", flags->authorizedWorkers,
                     "farm renders with --key: a directory of the admitted workers' NAME.pub files, "
-                    "read again at every connection");
+                    "read again at every connection, every 2 s and on SIGHUP for those connected");
     cmd->add_flag("--insecure", flags->insecure,
                   "farm renders: allow --listen on a network endpoint without --key (anyone who "
                   "reaches it gets the scene and can send tiles)");

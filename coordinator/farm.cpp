@@ -11,6 +11,7 @@
 #include "common/util/log.h"
 #include "coordinator/farm_coordinator.h"
 #include "coordinator/farm_journal.h"
+#include "coordinator/reload_signal.h"
 #include "coordinator/stop_signals.h"
 
 namespace rayfarm::coordinator {
@@ -207,6 +208,10 @@ Status Coordinator::BindAndStartLocalWorkers() {
 Expected<FarmOutput> Coordinator::Run() {
     const StopSignals stopSignals;
     Status status = Start();
+    // SIGHUP means "read the allow-list again" only where there is one; elsewhere it keeps
+    // its default, ending the process.
+    std::optional<ReloadSignal> reloadSignal;
+    if (status.ok() && authenticator_) reloadSignal.emplace();
     if (status.ok()) status = Loop();
     ReleaseAll();
     local_.Stop(kLocalWorkerGraceSeconds);
@@ -263,6 +268,8 @@ Status Coordinator::Loop() {
             if (e.num() != EINTR) return Status::Error(std::string("farm: poll: ") + e.what());
         }
         if (const int signal = StopSignals::Received()) return Stopped(signal);
+        // Before reading: a revoked worker's last words are not heard.
+        CheckRevocations(net::Clock::now());
         net::Incoming incoming;
         for (int i = 0; i < kMaxMessagesPerPoll && net::ReceiveFrom(router_, &incoming, &counters_);
              ++i) {
@@ -392,6 +399,7 @@ std::string Coordinator::NoWorkerMessage() const {
                std::to_string(layout_.tileCount()) + " tiles done";
     for (const std::string& r : refusals_) message += "; refused: " + r;
     for (const std::string& b : blockReasons_) message += "; blocked: " + b;
+    for (const std::string& r : revoked_) message += "; revoked: " + r;
     if (authenticator_ && authenticator_->refused() > 0) {
         message += "; " + std::to_string(authenticator_->refused()) +
                    " connection(s) refused by the CURVE authenticator (the log names their keys)";

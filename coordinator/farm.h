@@ -49,6 +49,10 @@ struct FarmOptions {
     std::string keyFile;
     std::string authorizedWorkersDir;
     bool insecure = false;
+    // With keyFile: how often the allow-list is read again for the workers already
+    // connected (and at once on SIGHUP); a worker whose key file is gone is revoked, its
+    // tiles go back to the queue and nothing more it sends is read.
+    double allowListCheckSeconds = 2.0;
     std::string workerBinary;  // path of rayfarm-worker; default: beside the running
                                // executable
     // No usable worker for this long (at start, or all dead): fail. Long enough for remote

@@ -2,6 +2,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 #include <zmq.hpp>
@@ -36,6 +37,10 @@ inline constexpr int kBundleErrorAgreement = 2;
 // credit, tiles and failures are in the TileBook, under the same peer.
 struct WorkerConnection {
     std::string peer;  // ROUTER routing id
+    // Under CURVE: the NAME and public key (Z85) its connection was admitted with, checked
+    // against the allow-list again every few seconds. Empty without CURVE.
+    std::string keyName;
+    std::string key;
     WorkerStats stats;
     net::Liveness liveness;
     net::HeartbeatTimer heartbeat;
@@ -58,6 +63,9 @@ private:
     // Keys or --insecure, the authenticator, CURVE on the socket (farm_curve.cpp); before any
     // bind.
     Status StartCurve();
+    // Every allowListCheckSeconds, and at once after a SIGHUP: revokes each connected worker
+    // whose key the allow-list no longer admits (farm_revocation.cpp).
+    void CheckRevocations(net::Clock::time_point now);
     Status BindAndStartLocalWorkers();
     // Creates the journal, or with --resume replays it into the image and the book.
     Status OpenJournal();
@@ -67,8 +75,7 @@ private:
     // Answering messages (farm_messages.cpp).
     void HandleMessage(const net::Incoming& incoming);
     void HandleBody(WorkerConnection& worker, const proto::Envelope& e);
-    void HandleHello(const std::string& peer, const std::string& keyName,
-                     const proto::Hello& hello);
+    void HandleHello(const net::Incoming& incoming);
     void HandleCredit(WorkerConnection& worker, int count);
     void HandleBundleRequest(WorkerConnection& worker, const std::string& hash);
     Status HandleResult(WorkerConnection& worker, const proto::TileResult& result);
@@ -114,6 +121,11 @@ private:
     PrivateDir privateDir_;
     LocalWorkers local_;
     std::vector<std::string> localWorkerCurveArgs_;  // --key, --coordinator-key: throw-away
+    net::Clock::time_point nextAllowListCheck_{};
+    // Connections (routing ids) whose key was revoked: whatever they send is dropped. A
+    // revoked key cannot connect again, so this grows only with revocations, and is capped.
+    std::set<std::string> revokedPeers_;
+    std::vector<std::string> revoked_;  // worker ids, for the error when no worker is left
     std::vector<std::string> localExits_;
 
     std::map<std::string, WorkerConnection> workers_;  // by routing id

@@ -16,6 +16,13 @@
 namespace rayfarm::coordinator {
 namespace {
 
+// A sender that is not (or no longer) a worker, for a log line: the key it was admitted with
+// under CURVE, which is all the coordinator knows of it that the peer did not choose.
+std::string UnknownPeer(const net::Incoming& incoming) {
+    if (incoming.authenticatedName.empty()) return "an unknown peer";
+    return "an unknown peer of key " + incoming.authenticatedName;
+}
+
 proto::Envelope ProtocolError(const std::string& message, bool reconnect = false) {
     proto::Envelope error;
     error.mutable_protocol_error()->set_message(message);
@@ -29,25 +36,28 @@ void Coordinator::HandleMessage(const net::Incoming& incoming) {
     // CURVE and the authenticator let no byte of an unadmitted peer through; this only
     // guards that promise.
     if (authenticator_ && incoming.authenticatedName.empty()) return;
+    // A revoked worker's connection stays open (a ROUTER cannot close one), but it is heard
+    // no more: no result, credit or hello of it counts.
+    if (revokedPeers_.count(incoming.peer) != 0) return;
     WorkerConnection* worker = Find(incoming.peer);
     if (!incoming.status.ok()) {
         spdlog::warn("farm: render {}: worker {}: {}", Short(),
-                     worker ? worker->stats.id : "unknown peer", incoming.status.message());
+                     worker ? worker->stats.id : UnknownPeer(incoming), incoming.status.message());
         SendTo(incoming.peer, ProtocolError(incoming.status.message()));
         if (worker) worker->liveness.Heard(net::Clock::now());
         return;
     }
     const proto::Envelope& e = incoming.envelope;
     if (e.has_hello()) {
-        HandleHello(incoming.peer, incoming.authenticatedName, e.hello());
+        HandleHello(incoming);
         return;
     }
     if (!worker) {
         // A worker we declared dead, or one from before a coordinator restart: it must say
         // hello again (on a fresh connection) before it gets work.
         if (e.has_goodbye() || e.has_protocol_error()) return;
-        spdlog::debug("farm: render {}: {} from an unknown peer; asking it to reconnect", Short(),
-                      net::BodyName(e));
+        spdlog::debug("farm: render {}: {} from {}; asking it to reconnect", Short(),
+                      net::BodyName(e), UnknownPeer(incoming));
         SendTo(incoming.peer, ProtocolError("unknown worker: say hello again", true));
         return;
     }
@@ -109,10 +119,12 @@ void Coordinator::HandleBundleRequest(WorkerConnection& worker, const std::strin
     ++bundlesSent_;
 }
 
-void Coordinator::HandleHello(const std::string& peer, const std::string& keyName,
-                              const proto::Hello& hello) {
+void Coordinator::HandleHello(const net::Incoming& incoming) {
+    const std::string& peer = incoming.peer;
+    const std::string& keyName = incoming.authenticatedName;
+    const proto::Hello& hello = incoming.envelope.hello();
     if (const std::string reason = RefusalOf(hello); !reason.empty()) {
-        spdlog::error("farm: render {}: refused: {}", Short(), reason);
+        spdlog::error("farm: render {}: refused {}: {}", Short(), UnknownPeer(incoming), reason);
         refusals_.push_back(reason);
         proto::Envelope refused;
         refused.mutable_refused()->set_reason(reason);
@@ -123,6 +135,8 @@ void Coordinator::HandleHello(const std::string& peer, const std::string& keyNam
     if (WorkerConnection* existing = Find(peer)) Retire(*existing, "left");
     const auto now = net::Clock::now();
     WorkerConnection w{peer,
+                       keyName,
+                       incoming.authenticatedKey,
                        {},
                        net::Liveness(options_.deadAfterSeconds, now),
                        net::HeartbeatTimer(options_.heartbeatSeconds, now),
