@@ -9,13 +9,6 @@ if(farm_test_sources)
     add_dependencies(farm_integration_test rayfarm-worker)
 endif()
 
-# CURVE on the farm, attacked (label security): same helpers, the real worker binary, tcp on
-# 127.0.0.1 with ephemeral ports only.
-rayfarm_add_test(security_curve_test SOURCES security_curve_test.cpp farm_test_util.cpp
-                 LIBS rayfarm::coordinator rayfarm::worker rayfarm::render rayfarm::scene
-                 LABELS "security")
-add_dependencies(security_curve_test rayfarm-worker)
-
 # Stability tests (tests/stability/, not the farm's): restored after this file was briefly
 # overwritten; same target, sources, libraries and label as before.
 file(GLOB stability_test_sources CONFIGURE_DEPENDS stability/*_test.cpp)
@@ -53,11 +46,12 @@ add_test(NAME layering_check_fails_on_a_forbidden_include
 set_tests_properties(layering_check_fails_on_a_forbidden_include PROPERTIES
                      PASS_REGULAR_EXPRESSION "render may not[ \n]+include[ \n]+scene" LABELS "layering")
 
-# Attacks on the farm (tests/security/): peers that speak the protocol and lie.
+# Attacks on the farm (tests/security/): peers that speak the protocol and lie, and CURVE
+# attacked over tcp on 127.0.0.1 (ephemeral ports only).
 file(GLOB security_test_sources CONFIGURE_DEPENDS security/*_test.cpp)
 if(security_test_sources)
     rayfarm_add_test(security_test SOURCES ${security_test_sources} farm_test_util.cpp
-                     LIBS rayfarm::coordinator rayfarm::render rayfarm::scene cppzmq
+                     LIBS rayfarm::coordinator rayfarm::worker rayfarm::render rayfarm::scene cppzmq
                      LABELS "security")
     add_dependencies(security_test rayfarm-worker)
 endif()
