@@ -1,6 +1,10 @@
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
+#include <string>
 
 #include "common/scene/load_scene.h"
 #include "common/scene/sdl_writer.h"
@@ -13,6 +17,32 @@ struct ConvertFlags {
     std::string input, output, format;
 };
 
+namespace fs = std::filesystem;
+
+// The scene's texture paths as seen from the folder the SDL is written to: the parser stored
+// them resolved (relative to the current folder), and the written file resolves them
+// relative to itself.
+void MakeAssetPathsRelativeTo(const fs::path& outputFolder, scene::Scene& scene) {
+    const fs::path base = fs::absolute(outputFolder).lexically_normal();
+    for (scene::Material& m : scene.materials) {
+        if (!m.texture) continue;
+        const fs::path asset = fs::absolute(m.texture->path).lexically_normal();
+        const fs::path relative = asset.lexically_relative(base);
+        m.texture->path = relative.empty() ? asset.string() : relative.generic_string();
+    }
+}
+
+// Why `output` cannot be written, saying which folder is missing when one is.
+std::string WriteFailure(const std::string& output, int error) {
+    const fs::path folder = fs::absolute(output).parent_path();
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) {
+        return output + ": cannot write: the folder " + fs::path(output).parent_path().string() +
+               " does not exist";
+    }
+    return output + ": cannot write: " + std::strerror(error != 0 ? error : EIO);
+}
+
 int RunConvert(const ConvertFlags& flags) {
     scene::SceneFormat format = scene::FormatFromPath(flags.input);
     if (!flags.format.empty()) format = *scene::ParseFormatName(flags.format);
@@ -22,19 +52,24 @@ int RunConvert(const ConvertFlags& flags) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return 2;
     }
+    MakeAssetPathsRelativeTo(fs::path(flags.output).parent_path(), *loaded);
     // Written to a temporary name first so a failure never leaves half a scene behind.
     const std::string temporary = flags.output + ".partial";
     {
+        errno = 0;
         std::ofstream out(temporary);
         scene::WriteSdl(*loaded, out);
+        out.close();
         if (!out) {
-            std::fprintf(stderr, "rayfarm: error: %s: cannot write\n", flags.output.c_str());
+            const int error = errno;
+            std::fprintf(stderr, "rayfarm: error: %s\n", WriteFailure(flags.output, error).c_str());
             std::remove(temporary.c_str());
             return 1;
         }
     }
     if (std::rename(temporary.c_str(), flags.output.c_str()) != 0) {
-        std::fprintf(stderr, "rayfarm: error: %s: cannot write\n", flags.output.c_str());
+        const int error = errno;
+        std::fprintf(stderr, "rayfarm: error: %s\n", WriteFailure(flags.output, error).c_str());
         std::remove(temporary.c_str());
         return 1;
     }

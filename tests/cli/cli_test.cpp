@@ -214,4 +214,29 @@ TEST_F(Cli, NffRendersAndConvertsToEquivalentSdl) {
     EXPECT_GT(c->psnr, 60.0);
 }
 
+// The converted file finds its textures from wherever it is written, and a missing output
+// folder is named.
+TEST_F(Cli, ConvertWritesAssetPathsRelativeToTheOutput) {
+    fs::create_directories(dir_ / "scenes" / "textures");
+    fs::create_directories(dir_ / "out" / "u");
+    fs::copy_file(Source("scenes/textures/checker.png"), dir_ / "scenes" / "textures" / "c.png");
+    Write("scenes/t.sdl",
+          "material m { kd 1 texture \"textures/c.png\" }\n"
+          "sphere { center 0 0 0 radius 1 material m }\nlight { center 0 5 5 }\n");
+    const std::string inDir = "cd " + dir_.string() + " &&";
+    ASSERT_EQ(Rayfarm("convert scenes/t.sdl -o out/u/rt.sdl", inDir).exitCode, 0);
+    EXPECT_NE(Slurp(Path("out/u/rt.sdl")).find("\"../../scenes/textures/c.png\""),
+              std::string::npos)
+        << Slurp(Path("out/u/rt.sdl"));
+    EXPECT_EQ(Rayfarm("render out/u/rt.sdl -o out/u/rt.png --width 8 --height 8 -q", inDir)
+                  .exitCode,
+              0);
+    const CommandResult missing = Rayfarm("convert scenes/t.sdl -o out/nodir/x.sdl", inDir);
+    EXPECT_EQ(missing.exitCode, 1);
+    EXPECT_NE(missing.err.find("out/nodir/x.sdl: cannot write: the folder out/nodir does not "
+                               "exist"),
+              std::string::npos)
+        << missing.err;
+}
+
 }  // namespace
