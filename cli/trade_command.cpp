@@ -34,7 +34,7 @@ void RegisterTradeCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--height", flags->height, "image height")
         ->capture_default_str()
         ->check(CLI::Range(kMinSide, settings::kHeight.max));
-    cmd->add_option("--repeats", flags->repeats, "renders per setting; the time is their median")
+    cmd->add_option("--repeats", flags->repeats, "renders per setting at least (short ones repeat up to 0.25 s); the time is their median")
         ->capture_default_str()
         ->check(CLI::Range(1, 100));
     cmd->add_option("--threads", flags->threads, "render threads (default: every core)")

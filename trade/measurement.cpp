@@ -5,6 +5,7 @@
 #include "common/image/compare.h"
 #include "common/image/ssim.h"
 #include "common/render/local_renderer.h"
+#include "trade/budget.h"
 
 namespace rayfarm::trade {
 
@@ -20,13 +21,16 @@ Expected<TradePoint> Measure(const TradePoint& planned, const render::World& wor
     TradePoint p = planned;
     image::Image image;
     std::vector<double> times;
-    for (int r = 0; r < repetitions; ++r) {
+    double total = 0;
+    while (WantsAnotherRepetition(int(times.size()), total, repetitions)) {
         render::RenderOutput out = render::RenderLocal(world, p.settings, threads);
+        if (times.empty()) image = std::move(out.image);
         times.push_back(out.seconds);
+        total += out.seconds;
         p.rays = out.rays.total();
-        if (r == 0) image = std::move(out.image);
     }
     p.seconds = Median(times);
+    p.repetitions = int(times.size());
     Expected<image::Comparison> comparison = image::Compare(image, reference);
     if (!comparison) return comparison.status();
     Expected<double> ssim = image::Ssim(image, reference);

@@ -19,7 +19,8 @@ std::string CsvRow(const TradePoint& p, bool onFront) {
            FormatNumber("%.6f", p.seconds) + "," + std::to_string(p.rays) + "," +
            FormatNumber("%.0f", p.seconds > 0 ? double(p.rays) / p.seconds : 0.0) + "," +
            FormatNumber("%.6g", p.rmse) + "," + FormatNumber("%.3f", p.psnr) + "," +
-           FormatNumber("%.5f", p.ssim) + "," + (onFront ? "1" : "0") + "\n";
+           FormatNumber("%.5f", p.ssim) + "," + (onFront ? "1" : "0") + "," +
+           std::to_string(p.repetitions) + "\n";
 }
 
 std::string CheapestLine(const std::vector<TradePoint>& points, double targetPsnr) {
@@ -46,7 +47,7 @@ std::string TradeCsv(const std::vector<TradePoint>& points) {
     for (size_t i : ParetoFront(points)) onFront[i] = true;
     std::string csv =
         "family,spp_per_axis,samples_per_pixel,light_samples,gloss_translucency_samples,"
-        "max_depth,filter,seconds,rays,rays_per_second,rmse,psnr_db,ssim,pareto\n";
+        "max_depth,filter,seconds,rays,rays_per_second,rmse,psnr_db,ssim,pareto,renders\n";
     for (size_t i = 0; i < points.size(); ++i) csv += CsvRow(points[i], onFront[i]);
     return csv;
 }

@@ -31,13 +31,15 @@ std::vector<std::string> Lines(const std::string& text) {
 TEST(TradeReport, CsvColumnsAndRowsAsDocumented) {
     std::vector<TradePoint> points = {Point(1, 1, 0.05, 0.06, 24.4), Point(3, 1, 0.5, 0.1, 20.0)};
     points[1].settings.filter = render::FilterKind::kBox;
+    points[0].repetitions = 25;
+    points[1].repetitions = 1;
     const std::vector<std::string> lines = Lines(TradeCsv(points));
     ASSERT_EQ(lines.size(), 3u);
     EXPECT_EQ(lines[0],
               "family,spp_per_axis,samples_per_pixel,light_samples,gloss_translucency_samples,"
-              "max_depth,filter,seconds,rays,rays_per_second,rmse,psnr_db,ssim,pareto");
-    EXPECT_EQ(lines[1], "spp,1,1,1,1,8,gaussian,0.050000,1000,20000,0.06,24.400,0.90000,1");
-    EXPECT_EQ(lines[2], "spp,3,9,1,9,8,box,0.500000,1000,2000,0.1,20.000,0.90000,0");
+              "max_depth,filter,seconds,rays,rays_per_second,rmse,psnr_db,ssim,pareto,renders");
+    EXPECT_EQ(lines[1], "spp,1,1,1,1,8,gaussian,0.050000,1000,20000,0.06,24.400,0.90000,1,25");
+    EXPECT_EQ(lines[2], "spp,3,9,1,9,8,box,0.500000,1000,2000,0.1,20.000,0.90000,0,1");
 }
 
 TEST(TradeReport, TableListsOnlyTheFront) {
