@@ -1,6 +1,6 @@
 # rayfarm-worker: a thin loop around common/render that serves a coordinator.
 add_library(rayfarm_worker STATIC bundle_cache.cpp bundle_fetches.cpp job_queue.cpp
-                                  render_thread.cpp result_channel.cpp
+                                  job_limits.cpp render_thread.cpp result_channel.cpp
                                   worker.cpp)
 target_include_directories(rayfarm_worker PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rayfarm_worker PUBLIC rayfarm::farm rayfarm::net rayfarm::render

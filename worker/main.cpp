@@ -14,6 +14,7 @@
 #pragma GCC diagnostic pop
 
 #include "common/net/curve_key_files.h"
+#include "common/settings/setting_table.h"
 #include "common/util/log.h"
 #include "worker/worker.h"
 
@@ -74,6 +75,24 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
     app.add_option("--cache", options.bundleCacheSize, "scene bundles kept across renders")
         ->check(CLI::Range(1, 1000));
+    // This worker's own limits: jobs beyond them are refused, whatever the coordinator asks
+    // (the sample, light and depth caps can only be lowered: the wire admits no more).
+    app.add_option("--max-tile-memory", options.limits.maxTileBytes,
+                   "memory one tile may take, e.g. 512MiB or 2GiB (default: a quarter of this "
+                   "machine's memory, divided among the threads)")
+        ->transform(CLI::AsSizeValue(false));
+    app.add_option("--max-spp", options.limits.maxSamplesPerAxis,
+                   "largest N of the NxN samples per pixel a job may ask for")
+        ->capture_default_str()
+        ->check(CLI::Range(1, rayfarm::settings::kSamplesPerAxis.max));
+    app.add_option("--max-light-samples", options.limits.maxLightSamples,
+                   "most shadow rays per light per sample a job may ask for")
+        ->capture_default_str()
+        ->check(CLI::Range(1, rayfarm::settings::kLightSamples.max));
+    app.add_option("--max-depth", options.limits.maxDepth,
+                   "longest ray tree a job may ask for")
+        ->capture_default_str()
+        ->check(CLI::Range(0, rayfarm::settings::kMaxDepth.max));
     // Hidden test hooks (empty group): fake another protocol version or math variant; slow
     // every tile down; fail every tile.
     app.add_option("--test-protocol-version", options.protocolVersion)->group("");

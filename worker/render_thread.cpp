@@ -1,6 +1,7 @@
 #include "worker/render_thread.h"
 
 #include <chrono>
+#include <new>
 
 #include "common/farm/convert.h"
 #include "common/farm/tile_key.h"
@@ -19,6 +20,24 @@ void RenderThread::Run() {
 }
 
 bool RenderThread::Serve(const Job& job) {
+    // The worker refuses jobs beyond its limits before they come here (JobLimits); this is
+    // the backstop for a machine whose memory others took meanwhile. One tile fails, the
+    // thread and the worker live on.
+    try {
+        return TryServe(job);
+    } catch (const std::bad_alloc&) {
+        rendererBundle_.reset();
+        renderer_.reset();
+        spdlog::error("worker {} thread {}: {}: out of memory", job.workerId, threadIndex_,
+                      farm::Describe(job.key));
+        Answer(job, farm::TileFailedMessage(
+                        job.key, "worker " + job.workerId + " ran out of memory",
+                        farm::TileFailure::kTile));
+        return true;
+    }
+}
+
+bool RenderThread::TryServe(const Job& job) {
     const render::World* world = WorldFor(job);
     if (!world) return true;
     render::TileRenderer& renderer = RendererFor(job, *world);

@@ -32,6 +32,7 @@ public:
 private:
     // Renders `job` and sends its answer. False when the queue stopped meanwhile (no answer).
     bool Serve(const Job& job);
+    bool TryServe(const Job& job);  // Serve, but may throw std::bad_alloc
     // The job's World, built on first use; null after answering with the bundle's error.
     const render::World* WorldFor(const Job& job);
     // The renderer of the last job, reused while bundle and settings stay the same (its

@@ -33,6 +33,12 @@ static_assert(std::atomic<bool>::is_always_lock_free, "RequestStop runs in a sig
 
 constexpr const char* kNotJoined = "(not joined)";  // the worker id until a Welcome names us
 
+JobLimits LimitsOf(const WorkerOptions& options) {
+    JobLimits limits = options.limits;
+    if (limits.maxTileBytes == 0) limits.maxTileBytes = DefaultMaxTileBytes(options.threads);
+    return limits;
+}
+
 // The connection to a coordinator, on the main thread: hello, welcome, heartbeats and
 // reconnects; jobs go to the render threads through the queue, their answers come back on
 // the result channel and are forwarded.
@@ -43,6 +49,7 @@ public:
           heartbeatSeconds_(options.heartbeatSeconds),
           deadAfterSeconds_(options.deadAfterSeconds),
           backoff_(options.initialBackoffSeconds, options.maxBackoffSeconds),
+          limits_(LimitsOf(options)),
           cache_(options.bundleCacheSize),
           results_(context_) {}
 
@@ -93,6 +100,7 @@ private:
     std::optional<int> exitCode_;
     bool reconnectNow_ = false;
     double reconnectDelay_ = 0;
+    const JobLimits limits_;
 
     BundleCache cache_;
     BundleFetches fetches_;
@@ -335,8 +343,8 @@ void Worker::HandleWelcome(const proto::Welcome& welcome) {
             "images may not be bit-identical",
             workerId_, farm::PeerText(welcome.build_id()), farm::BuildId());
     }
-    spdlog::info("worker {}: joined the coordinator at {} ({} threads)", workerId_,
-                 options_.connect, options_.threads);
+    spdlog::info("worker {}: joined the coordinator at {} ({} threads, at most {} a tile)",
+                 workerId_, options_.connect, options_.threads, ByteSize(limits_.maxTileBytes));
     proto::Envelope credit;
     credit.mutable_credit()->set_count(options_.threads * creditsPerThread_);
     SendToCoordinator(credit);
@@ -382,6 +390,14 @@ void Worker::HandleJob(const proto::TileJob& message) {
                      settings.status().message());
         SendToCoordinator(
             farm::TileFailedMessage(key, settings.status().message(), farm::TileFailure::kTile));
+        return;
+    }
+    // Before the bundle is fetched: a job this worker cannot afford costs it nothing.
+    if (const Status fits = CheckJob(limits_, *settings); !fits.ok()) {
+        spdlog::warn("worker {}: {}: refused: {}", workerId_, farm::Describe(key), fits.message());
+        SendToCoordinator(farm::TileFailedMessage(
+            key, "worker " + workerId_ + " refused the job: " + fits.message(),
+            farm::TileFailure::kTile));
         return;
     }
     std::shared_ptr<CachedBundle> bundle = cache_.Find(message.bundle_hash());

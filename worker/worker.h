@@ -7,6 +7,7 @@
 
 #include "common/farm/protocol.h"
 #include "common/net/curve_key.h"
+#include "worker/job_limits.h"
 
 namespace rayfarm::worker {
 
@@ -29,6 +30,9 @@ struct WorkerOptions {
     double initialBackoffSeconds = 0.25;
     double maxBackoffSeconds = 16;
     size_t bundleCacheSize = 4;  // scene bundles kept by hash across renders
+    // Jobs beyond these are refused with a TileFailed; a zero maxTileBytes means
+    // DefaultMaxTileBytes(threads).
+    JobLimits limits;
     // Test hooks (hidden flags): speak another protocol version, or claim another math
     // variant (farm::MathVariant) in the hello; sleep after every tile so a fault can be
     // injected while a render is surely under way (a huge delay makes a straggler that still

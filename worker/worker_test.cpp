@@ -35,6 +35,7 @@ protected:
         WorkerOptions options;
         options.connect = endpoint_;
         options.threads = threads;
+        options.limits = limits_;
         options.once = true;  // a Release ends it
         worker_ = std::async(std::launch::async, [options] { return RunWorker(options); });
     }
@@ -67,18 +68,23 @@ protected:
         Send(welcome);
     }
 
-    void SendJob(int tile, const std::string& bundleHash) {
+    static render::RenderSettings SmallSettings() {
+        render::RenderSettings settings;
+        settings.width = 32;
+        settings.height = 16;
+        settings.samplesPerAxis = 1;
+        settings.tileSize = 16;
+        return settings;
+    }
+
+    void SendJob(int tile, const std::string& bundleHash,
+                 const render::RenderSettings& settings = SmallSettings()) {
         proto::Envelope envelope;
         proto::TileJob* job = envelope.mutable_tile_job();
         job->mutable_key()->set_render_id(5);
         job->mutable_key()->set_tile_index(tile);
         job->mutable_key()->set_attempt(0);
         job->set_bundle_hash(bundleHash);
-        render::RenderSettings settings;
-        settings.width = 32;
-        settings.height = 16;
-        settings.samplesPerAxis = 1;
-        settings.tileSize = 16;
         farm::ToProto(settings, job->mutable_settings());
         Send(envelope);
     }
@@ -105,6 +111,7 @@ protected:
     net::WireCounters counters_;
     std::string peer_;
     std::future<int> worker_;
+    JobLimits limits_;  // the worker's own, for the next StartWorker
 };
 
 TEST_F(WorkerTest, SaysHelloAndGivesCreditsForEveryThreadOnceWelcomed) {
@@ -183,6 +190,51 @@ TEST_F(WorkerTest, AJobWithBadSettingsFailsWithoutFetchingItsBundle) {
     ASSERT_TRUE(failed.has_tile_failed()) << failed.DebugString();
     EXPECT_FALSE(failed.tile_failed().bundle_error());
     EXPECT_FALSE(failed.tile_failed().cancelled());
+    EXPECT_EQ(Release(), kExitOk);
+}
+
+// A rogue coordinator's tile of 4096x4096 pixels at 64x64 samples is in range of every wire
+// check and once ended the worker in std::bad_alloc (768 GiB). The worker refuses it on its own
+// memory limit, before fetching the bundle, and serves the next honest job.
+TEST_F(WorkerTest, RefusesATileItsMemoryCannotHoldAndServesTheNextJob) {
+    const farm::SceneBundle bundle = testing::SphereBundle();
+    const std::string hash = farm::BundleHash(bundle);
+    limits_.maxDepth = 16;
+    StartWorker(1);
+    ASSERT_TRUE(Next().has_hello());
+    Welcome(2);
+    ASSERT_TRUE(Next().has_credit());
+
+    render::RenderSettings huge = SmallSettings();
+    huge.width = huge.height = huge.tileSize = 4096;
+    huge.samplesPerAxis = 64;
+    SendJob(0, hash, huge);
+    proto::Envelope refused = Next();
+    ASSERT_TRUE(refused.has_tile_failed()) << refused.DebugString();
+    EXPECT_EQ(refused.tile_failed().key().tile_index(), 0);
+    EXPECT_FALSE(refused.tile_failed().bundle_error());
+    EXPECT_FALSE(refused.tile_failed().cancelled());
+    EXPECT_NE(refused.tile_failed().message().find("refused"), std::string::npos);
+    EXPECT_NE(refused.tile_failed().message().find("--max-tile-memory"), std::string::npos)
+        << refused.tile_failed().message();
+
+    // Deeper than this worker's owner allows (the wire admits 64).
+    render::RenderSettings deep = SmallSettings();
+    deep.maxDepth = 40;
+    SendJob(1, hash, deep);
+    proto::Envelope tooDeep = Next();
+    ASSERT_TRUE(tooDeep.has_tile_failed()) << tooDeep.DebugString();
+    EXPECT_NE(tooDeep.tile_failed().message().find("max depth 40"), std::string::npos)
+        << tooDeep.tile_failed().message();
+
+    SendJob(1, hash);
+    ASSERT_TRUE(Next().has_bundle_request());
+    proto::Envelope bundleMessage;
+    farm::ToProto(bundle, hash, bundleMessage.mutable_bundle());
+    Send(bundleMessage);
+    proto::Envelope result = Next();
+    ASSERT_TRUE(result.has_tile_result()) << result.DebugString();
+    EXPECT_EQ(result.tile_result().key().tile_index(), 1);
     EXPECT_EQ(Release(), kExitOk);
 }
 

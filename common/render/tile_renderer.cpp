@@ -1,9 +1,27 @@
 #include "common/render/tile_renderer.h"
 
+#include <algorithm>
+
 #include "common/render/reconstruction.h"
 #include "common/util/stopwatch.h"
 
 namespace rayfarm::render {
+
+TileMemory TileMemoryOf(const RenderSettings& settings) {
+    // Tile 0 is the largest: only the last row and column of tiles are cut by the frame.
+    const uint64_t w = uint64_t(std::min(settings.tileSize, settings.width));
+    const uint64_t h = uint64_t(std::min(settings.tileSize, settings.height));
+    const uint64_t n = uint64_t(settings.samplesPerAxis);
+    // Band pixels lie on the tile's edge or just outside it; each takes at most one partial
+    // sum from every pixel of its neighbourhood.
+    const uint64_t grown = (w + 2) * (h + 2);
+    const uint64_t inner = w > 2 && h > 2 ? (w - 2) * (h - 2) : 0;
+    const uint64_t partials = (grown - inner) * uint64_t(kNeighbourhood);
+    TileMemory memory;
+    memory.sampleGridBytes = w * n * h * n * sizeof(Color);
+    memory.resultBytes = (w * h + partials) * sizeof(Color);
+    return memory;
+}
 
 TileRenderer::TileRenderer(const World& world, const RenderSettings& settings)
     : settings_(settings),
