@@ -90,6 +90,7 @@ private:
     std::unique_ptr<zmq::socket_t> dealer_;
     net::WireCounters counters_;
     bool welcomed_ = false;
+    bool joinedOnce_ = false;  // some coordinator welcomed us (a --once worker's render began)
     std::string workerId_ = kNotJoined;
     double heartbeatSeconds_;
     double deadAfterSeconds_;
@@ -190,6 +191,15 @@ void Worker::KeepAlive(net::Clock::time_point now) {
         SendToCoordinator(beat);
     }
     if (!coordinator_->Dead(now)) return;
+    if (options_.once && joinedOnce_) {
+        // No Release will come: a --once worker must not outlive its render by hours.
+        spdlog::warn("worker {}: coordinator silent for {:.1f} s, past its liveness window; "
+                     "exiting (--once)",
+                     workerId_, coordinator_->SilentFor(now));
+        Disconnect();
+        exitCode_ = kExitCoordinatorLost;
+        return;
+    }
     reconnectDelay_ = backoff_.Next();
     if (welcomed_) {
         spdlog::warn("worker {}: coordinator silent for {:.1f} s; reconnecting in {:.2f} s",
@@ -327,6 +337,7 @@ constexpr int kMaxCreditsPerThread = 16;
 
 void Worker::HandleWelcome(const proto::Welcome& welcome) {
     welcomed_ = true;
+    joinedOnce_ = true;
     // The coordinator's words are a peer's text: escaped and cut before any log line holds them.
     workerId_ = farm::PeerText(welcome.worker_id(), 64);
     if (welcome.heartbeat_seconds() > 0) heartbeatSeconds_ = welcome.heartbeat_seconds();

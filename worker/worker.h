@@ -23,7 +23,10 @@ struct WorkerOptions {
     std::string connect;  // coordinator endpoint, e.g. tcp://host:5555
     std::optional<WorkerCurve> curve;  // none: plain (ipc://, or tcp:// with --insecure)
     int threads = 1;      // render threads, one TileRenderer each
-    bool once = false;    // exit after the first render instead of waiting for more
+    // Exit after the first render instead of waiting for more: on its Release, or once the
+    // coordinator that welcomed us has been silent for its liveness window (it died, or the
+    // Release was lost). Before a first Welcome it waits, as a batch job's workers must.
+    bool once = false;
     // Timing until a coordinator's Welcome replaces it with its own.
     double heartbeatSeconds = 1;
     double deadAfterSeconds = 5;  // coordinator silent this long: reconnect
@@ -47,10 +50,12 @@ struct WorkerOptions {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitUsage = 2;
 inline constexpr int kExitRefused = 3;  // the coordinator refused us (e.g. protocol version)
+// --once: the coordinator that welcomed us went silent for its liveness window, unreleased.
+inline constexpr int kExitCoordinatorLost = 4;
 
 // Serves coordinators until RequestStop (then says Goodbye, giving its tiles back), a
-// Release when `once` is set, or a refusal. Reconnects with capped back-off while the
-// coordinator is absent or silent. Returns the exit code.
+// Release when `once` is set (or then its coordinator's silence), or a refusal. Reconnects
+// with capped back-off while the coordinator is absent or silent. Returns the exit code.
 int RunWorker(const WorkerOptions& options);
 
 // Asks RunWorker to stop soon. Async-signal-safe: SIGINT/SIGTERM handlers call it.

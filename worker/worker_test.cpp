@@ -31,11 +31,12 @@ protected:
         worker_.wait();
     }
 
-    void StartWorker(int threads) {
+    void StartWorker(int threads, double deadAfterSeconds = 5) {
         WorkerOptions options;
         options.connect = endpoint_;
         options.threads = threads;
         options.limits = limits_;
+        options.deadAfterSeconds = deadAfterSeconds;
         options.once = true;  // a Release ends it
         worker_ = std::async(std::launch::async, [options] { return RunWorker(options); });
     }
@@ -61,11 +62,32 @@ protected:
         ASSERT_TRUE(net::SendTo(router_, peer_, envelope, &counters_));
     }
 
-    void Welcome(int creditsPerThread) {
+    void Welcome(int creditsPerThread, double deadAfterSeconds = 0) {
         proto::Envelope welcome;
         welcome.mutable_welcome()->set_worker_id("w7");
         welcome.mutable_welcome()->set_credits_per_thread(creditsPerThread);
+        if (deadAfterSeconds > 0) {
+            welcome.mutable_welcome()->set_heartbeat_seconds(deadAfterSeconds / 4);
+            welcome.mutable_welcome()->set_dead_after_seconds(deadAfterSeconds);
+        }
         Send(welcome);
+    }
+
+    // Reads and drops what the worker sends for `seconds`, as a coordinator that does not
+    // answer; returns the hellos among it. peer_ becomes the latest sender.
+    int Ignore(double seconds) {
+        int hellos = 0;
+        util::Stopwatch clock;
+        while (clock.Seconds() < seconds) {
+            zmq::pollitem_t item{router_.handle(), 0, ZMQ_POLLIN, 0};
+            zmq::poll(&item, 1, std::chrono::milliseconds(50));
+            net::Incoming incoming;
+            while (net::ReceiveFrom(router_, &incoming, &counters_)) {
+                peer_ = incoming.peer;
+                hellos += incoming.envelope.has_hello() ? 1 : 0;
+            }
+        }
+        return hellos;
     }
 
     static render::RenderSettings SmallSettings() {
@@ -191,6 +213,26 @@ TEST_F(WorkerTest, AJobWithBadSettingsFailsWithoutFetchingItsBundle) {
     EXPECT_FALSE(failed.tile_failed().bundle_error());
     EXPECT_FALSE(failed.tile_failed().cancelled());
     EXPECT_EQ(Release(), kExitOk);
+}
+
+// A --once worker whose coordinator dies (or whose Release is lost) must not live on for
+// ever: it exits once its coordinator has been silent for the window the Welcome set. Before a
+// first Welcome it keeps waiting, as a batch job's workers started beside their coordinator.
+TEST_F(WorkerTest, AOnceWorkerExitsWhenItsCoordinatorIsGoneForItsLivenessWindow) {
+    StartWorker(1, /*deadAfterSeconds=*/0.3);
+    ASSERT_TRUE(Next().has_hello());
+    // Unanswered, it says hello again on fresh connections instead of giving up.
+    EXPECT_GE(Ignore(1.5), 1);
+    ASSERT_EQ(worker_.wait_for(std::chrono::seconds(0)), std::future_status::timeout);
+    ASSERT_TRUE(Next().has_hello());  // a fresh connection, answered at once
+
+    Welcome(2, /*deadAfterSeconds=*/1.0);
+    ASSERT_TRUE(Next().has_credit());
+    // Now the coordinator goes quiet: no heartbeat, no Release.
+    util::Stopwatch silence;
+    ASSERT_EQ(worker_.wait_for(std::chrono::seconds(15)), std::future_status::ready);
+    EXPECT_GE(silence.Seconds(), 0.9);
+    EXPECT_EQ(worker_.get(), kExitCoordinatorLost);
 }
 
 // A rogue coordinator's tile of 4096x4096 pixels at 64x64 samples is in range of every wire
