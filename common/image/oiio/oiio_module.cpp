@@ -80,6 +80,15 @@ struct EncodedSamples {
     const void* data = nullptr;
 };
 
+// `values` linear floats as integer code values, by `encode` (EncodeUint8 or EncodeUint16).
+template <typename Sample, typename EncodeFunction>
+const void* EncodeIntegers(const float* rgb, size_t values, Transfer transfer,
+                           EncodeFunction encode, std::vector<Sample>& out) {
+    out.resize(values);
+    for (size_t i = 0; i < values; ++i) out[i] = encode(rgb[i], transfer);
+    return out.data();
+}
+
 EncodedSamples Encode(const WriteRequest& request, Storage storage, bool openExr) {
     const size_t values = size_t(request.width) * size_t(request.height) * 3;
     const float* rgb = request.rgb;
@@ -87,19 +96,11 @@ EncodedSamples Encode(const WriteRequest& request, Storage storage, bool openExr
     switch (storage) {
         case Storage::kUint8:
             out.type = OIIO::TypeDesc::UINT8;
-            out.bytes8.resize(values);
-            for (size_t i = 0; i < values; ++i) {
-                out.bytes8[i] = EncodeUint8(rgb[i], request.transfer);
-            }
-            out.data = out.bytes8.data();
+            out.data = EncodeIntegers(rgb, values, request.transfer, EncodeUint8, out.bytes8);
             break;
         case Storage::kUint16:
             out.type = OIIO::TypeDesc::UINT16;
-            out.words16.resize(values);
-            for (size_t i = 0; i < values; ++i) {
-                out.words16[i] = EncodeUint16(rgb[i], request.transfer);
-            }
-            out.data = out.words16.data();
+            out.data = EncodeIntegers(rgb, values, request.transfer, EncodeUint16, out.words16);
             break;
         case Storage::kFloat:
             out.type = OIIO::TypeDesc::FLOAT;  // not HALF: round trips must be exact
