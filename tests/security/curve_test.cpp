@@ -1,21 +1,32 @@
 // CURVE on the farm, attacked: an allowed worker renders the single-process bytes over
 // tcp://127.0.0.1; a worker with no key, with a wrong coordinator key, with a key not on the
-// allow-list, or whose key was revoked mid-render gets no job; --listen tcp:// without --key
-// is refused with directions. Every test binds 127.0.0.1 on ephemeral ports, bounds its waits
-// with short worker timeouts, and kills every process it starts.
+// allow-list, or whose key was revoked mid-render gets no job, and a peer of each kind that
+// asks for the scene gets not one message while an allowed worker renders; the log names
+// the refused key; --listen tcp:// without --key is refused with directions. Every test
+// binds 127.0.0.1 on ephemeral ports, bounds its waits with short worker timeouts, and kills
+// every process it starts.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <thread>
 #include <vector>
+#include <zmq.hpp>
 
+#include "common/farm/protocol.h"
 #include "common/net/curve_key_files.h"
+#include "common/net/curve_sockets.h"
+#include "common/net/framing.h"
 #include "common/render/local_renderer.h"
 #include "coordinator/farm.h"
 #include "tests/farm_test_util.h"
+#include "tests/security/captured_log.h"
 #include "worker/worker.h"
 
 namespace rayfarm::farmtest {
@@ -25,6 +36,57 @@ namespace fs = std::filesystem;
 using coordinator::FarmOptions;
 using coordinator::FarmOutput;
 using farm::SceneBundle;
+
+// A peer that is not admitted and asks, as a worker would, for work and for the scene (by
+// its real hash: knowing it must not help), again and again over one connection; it counts
+// every message it gets. CURVE with `keys` and `serverKey` when given, else plain.
+class Probe {
+public:
+    Probe(const std::string& endpoint, const std::string& bundleHash,
+          const std::optional<net::CurveKeyPair>& keys,
+          const std::optional<net::CurveKey>& serverKey)
+        : socket_(context_, zmq::socket_type::dealer) {
+        net::ConfigureSocket(socket_);
+        if (keys) net::MakeCurveClient(socket_, *keys, *serverKey);
+        socket_.connect(endpoint);
+        thread_ = std::thread([this, bundleHash] { Run(bundleHash); });
+    }
+    ~Probe() {
+        stop_ = true;
+        thread_.join();
+    }
+    int received() const { return received_; }
+
+private:
+    void Run(const std::string& bundleHash) {
+        proto::Envelope hello;
+        hello.mutable_hello()->set_protocol_version(farm::kProtocolVersion);
+        hello.mutable_hello()->set_build_id(farm::BuildId());
+        hello.mutable_hello()->set_math_variant(farm::MathVariant());
+        hello.mutable_hello()->set_host("probe");
+        hello.mutable_hello()->set_pid(1);
+        hello.mutable_hello()->set_threads(1);
+        proto::Envelope credit;
+        credit.mutable_credit()->set_count(4);
+        proto::Envelope bundleRequest;
+        bundleRequest.mutable_bundle_request()->set_hash(bundleHash);
+        while (!stop_) {
+            for (const proto::Envelope* e : {&hello, &credit, &bundleRequest}) {
+                (void)net::Send(socket_, *e, nullptr);
+            }
+            zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+            zmq::poll(&item, 1, std::chrono::milliseconds(100));
+            zmq::message_t message;
+            while (socket_.recv(message, zmq::recv_flags::dontwait)) ++received_;
+        }
+    }
+
+    zmq::context_t context_;
+    zmq::socket_t socket_;
+    std::atomic<bool> stop_{false};
+    std::atomic<int> received_{0};
+    std::thread thread_;
+};
 
 class SecurityCurveTest : public ::testing::Test {
 protected:
@@ -170,6 +232,45 @@ TEST_F(SecurityCurveTest, RevokedKeyIsRefusedOnItsNextConnection) {
     EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"),
               std::string::npos)
         << out.status().message();
+}
+
+TEST_F(SecurityCurveTest, PeersWithoutTheRightKeysGetNoMessageWhileAnAllowedWorkerRenders) {
+    MakeWorkerKey("alice", true);
+    MakeWorkerKey("bob", true);  // allowed, but told the impostor is the coordinator
+    MakeWorkerKey("impostor", false);
+    MakeWorkerKey("stranger", false);
+    const net::CurveKeyPair bob = *net::ReadSecretKeyFile(Path("bob.key"));
+    const net::CurveKeyPair stranger = *net::ReadSecretKeyFile(Path("stranger.key"));
+    const net::CurveKey coordinator = *net::ReadPublicKeyFile(Path("coordinator.pub"));
+    const net::CurveKey impostor = *net::ReadPublicKeyFile(Path("impostor.pub"));
+    FarmOptions options = CurveOptions();
+    std::vector<std::string> flags = WorkerKeyFlags("alice");
+    flags.push_back("--once");
+    flags.push_back("--test-tile-delay-ms=10");  // long enough for every probe to try again
+    std::vector<std::unique_ptr<Probe>> probes;
+    options.onListening = [&](const std::string& endpoint) {
+        const std::string hash = farm::BundleHash(*bundle_);
+        probes.push_back(std::make_unique<Probe>(endpoint, hash, std::nullopt, std::nullopt));
+        probes.push_back(std::make_unique<Probe>(endpoint, hash, stranger, coordinator));
+        probes.push_back(std::make_unique<Probe>(endpoint, hash, bob, impostor));
+        workers_.push_back(StartWorker(endpoint, flags, "info"));
+    };
+    CapturedLog log;
+    Expected<FarmOutput> out = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    const std::string logText = log.text();
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    EXPECT_TRUE(SameBytes(out->image, *local_));
+    ASSERT_EQ(out->workers.size(), 1u);
+    EXPECT_EQ(out->workers[0].id, "alice/w1");
+    ASSERT_EQ(probes.size(), 3u);
+    EXPECT_EQ(probes[0]->received(), 0) << "a plaintext peer heard the coordinator";
+    EXPECT_EQ(probes[1]->received(), 0) << "a key not on the list heard the coordinator";
+    EXPECT_EQ(probes[2]->received(), 0) << "a worker with the wrong coordinator key heard it";
+    // The log says whom it refused: the address and the start of the key, never all of it.
+    const std::string refusal =
+        "refused a worker from 127.0.0.1: key " + stranger.publicKey.Abbreviated();
+    EXPECT_NE(logText.find(refusal), std::string::npos) << logText;
+    EXPECT_EQ(logText.find(stranger.publicKey.z85()), std::string::npos) << logText;
 }
 
 TEST_F(SecurityCurveTest, ListenOnTcpWithoutKeyFailsAndSaysHowToMakeKeys) {
