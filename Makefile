@@ -68,7 +68,7 @@ trade: build
 	for s in scenes/showcase.sdl scenes/trade/soft_shadows.sdl scenes/trade/gloss.sdl \
 	         scenes/trade/translucency.sdl; do \
 	    $(BUILD)/bin/rayfarm trade $$s --out out/trade $(TRADE_FLAGS); rc=$$?; \
-	    [ $$rc -eq 0 ] || [ $$rc -eq 3 ] || exit $$rc; \
+	    [ $$rc -eq 0 ] || [ $$rc -eq 1 ] || exit $$rc; \
 	done
 
 clean:

@@ -4,6 +4,7 @@
 
 #include "common/image/compare.h"
 #include "cli/commands.h"
+#include "cli/exit_codes.h"
 
 namespace rayfarm::cli {
 namespace {
@@ -17,7 +18,7 @@ int RunCompare(const CompareFlags& flags) {
     Expected<image::Comparison> c = image::CompareFiles(flags.a, flags.b);
     if (!c) {
         std::fprintf(stderr, "rayfarm: error: %s\n", c.status().message().c_str());
-        return 2;
+        return kExitInput;
     }
     std::printf("rmse %.9g\npsnr %s dB\nmax-abs-difference %.9g\ndiffering-pixels %zu of %zu\n",
                 c->rmse, std::isinf(c->psnr) ? "inf" : std::to_string(c->psnr).c_str(),
@@ -26,7 +27,7 @@ int RunCompare(const CompareFlags& flags) {
                                           : c->differingPixels == 0;
     std::printf("%s\n", same ? (c->differingPixels == 0 ? "identical" : "within tolerance")
                              : "different");
-    return same ? 0 : 1;
+    return same ? kExitDone : kExitAnswerNo;
 }
 
 }  // namespace
@@ -35,7 +36,7 @@ void RegisterCompareCommand(CLI::App& app, int& exitCode) {
     auto flags = std::make_shared<CompareFlags>();
     CLI::App* cmd = app.add_subcommand(
         "compare", "Compare two images: RMSE, PSNR, max difference, differing pixels; exit 0 iff "
-                   "identical (or within --tolerance), 1 otherwise, 2 on error");
+                   "identical (or within --tolerance), 1 otherwise, 3 when one cannot be read");
     cmd->add_option("a", flags->a, "first image")->required();
     cmd->add_option("b", flags->b, "second image")->required();
     cmd->add_option("--tolerance", flags->tolerance,

@@ -9,6 +9,7 @@
 #include "common/scene/load_scene.h"
 #include "common/scene/sdl_writer.h"
 #include "cli/commands.h"
+#include "cli/exit_codes.h"
 
 namespace rayfarm::cli {
 namespace {
@@ -50,7 +51,7 @@ int RunConvert(const ConvertFlags& flags) {
     Expected<scene::Scene> loaded = scene::LoadScene(flags.input, format, files);
     if (!loaded) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
-        return 2;
+        return kExitInput;
     }
     MakeAssetPathsRelativeTo(fs::path(flags.output).parent_path(), *loaded);
     // Written to a temporary name first so a failure never leaves half a scene behind.
@@ -64,14 +65,14 @@ int RunConvert(const ConvertFlags& flags) {
             const int error = errno;
             std::fprintf(stderr, "rayfarm: error: %s\n", WriteFailure(flags.output, error).c_str());
             std::remove(temporary.c_str());
-            return 1;
+            return kExitWrite;
         }
     }
     if (std::rename(temporary.c_str(), flags.output.c_str()) != 0) {
         const int error = errno;
         std::fprintf(stderr, "rayfarm: error: %s\n", WriteFailure(flags.output, error).c_str());
         std::remove(temporary.c_str());
-        return 1;
+        return kExitWrite;
     }
     return 0;
 }

@@ -1,18 +1,25 @@
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/exit_codes.h"
 #include "common/net/curve_key_files.h"
 
 namespace rayfarm::cli {
 namespace {
 
 int RunKeygen(const std::string& name) {
+    // Refusing to overwrite a key is the command line asking for the wrong thing (2); any other
+    // failure is a file that could not be written (4). The library refuses either way.
+    std::error_code ignored;
+    const bool exists = std::filesystem::exists(name + ".key", ignored) ||
+                        std::filesystem::exists(name + ".pub", ignored);
     Expected<net::WrittenKeyPair> written = net::WriteNewKeyPair(name);
     if (!written) {
         std::fprintf(stderr, "rayfarm: error: %s\n", written.status().message().c_str());
-        return 2;
+        return exists ? kExitUsage : kExitWrite;
     }
     std::printf(
         "wrote %s (the secret key, mode 0600: keep it on this machine only)\n"

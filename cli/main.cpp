@@ -7,10 +7,13 @@
 
 #include "common/util/log.h"
 #include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "cli/typo_hints.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"rayfarm: a stochastic ray tracer and the render farm that runs it"};
     app.require_subcommand(1);
+    app.footer(rayfarm::cli::kExitCodeTable);
     std::string logLevel = "warn";
     app.add_option("--log-level", logLevel, "trace, debug, info, warn or error")
         ->capture_default_str()
@@ -25,10 +28,18 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help
+        if (std::optional<std::string> typo = rayfarm::cli::DescribeUnknownWord(app)) {
+            std::fprintf(stderr, "rayfarm: error: %s\nRun with --help for more information.\n",
+                         typo->c_str());
+        } else {
+            app.exit(e);
+        }
+        // CLI11's own codes (105-109) say which parser rule fired, not what the user should do.
+        return rayfarm::cli::kExitUsage;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "rayfarm: error: %s\n", e.what());
-        return 2;
+        return rayfarm::cli::kExitUsage;
     }
     return exitCode;
 }

@@ -3,9 +3,25 @@
 
 #include "common/settings/setting_table.h"
 #include "cli/commands.h"
+#include "cli/exit_codes.h"
 #include "trade/study.h"
 
 namespace rayfarm::cli {
+
+namespace {
+
+// The study's own ending, in the table every verb shares (cli/exit_codes.h).
+int TradeExitCode(trade::StudyEnd end) {
+    switch (end) {
+        case trade::StudyEnd::kDone: return kExitDone;
+        case trade::StudyEnd::kTargetMissed: return kExitAnswerNo;
+        case trade::StudyEnd::kBadInput: return kExitInput;
+        case trade::StudyEnd::kFailed: return kExitWrite;
+    }
+    return kExitWrite;
+}
+
+}  // namespace
 
 void RegisterTradeCommand(CLI::App& app, int& exitCode) {
     // The study's own floor of 8 pixels a side; the upper limits are the table's.
@@ -27,7 +43,7 @@ void RegisterTradeCommand(CLI::App& app, int& exitCode) {
         ->capture_default_str()
         ->check(CLI::Range(0.0, 1e7));
     cmd->add_option("--target-psnr", flags->targetPsnr,
-                    "name the cheapest setting reaching this PSNR in dB (exit 3 if none does)");
+                    "name the cheapest setting reaching this PSNR in dB (exit 1 if none does)");
     cmd->add_option("--width", flags->width, "image width")
         ->capture_default_str()
         ->check(CLI::Range(kMinSide, settings::kWidth.max));
@@ -55,7 +71,7 @@ void RegisterTradeCommand(CLI::App& app, int& exitCode) {
         ->capture_default_str()
         ->check(CLI::Range(1, 16));
     cmd->add_flag("-q,--quiet", flags->quiet, "print only the front and the answer");
-    cmd->callback([flags, &exitCode] { exitCode = static_cast<int>(trade::RunStudy(*flags)); });
+    cmd->callback([flags, &exitCode] { exitCode = TradeExitCode(trade::RunStudy(*flags)); });
 }
 
 }  // namespace rayfarm::cli

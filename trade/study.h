@@ -28,7 +28,8 @@ struct StudyOptions {
     bool quiet = false;  // print only the front and the answer
 };
 
-// How a study ended; `rayfarm trade` exits with the value.
+// How a study ended; `rayfarm trade` maps it to the exit codes every verb shares
+// (cli/exit_codes.h: 0, 1 for a missed target, 3 for bad input, 4 for a failed file).
 enum class StudyEnd : int {
     kDone = 0,
     kFailed = 1,        // a file could not be written or read back, or gnuplot failed
