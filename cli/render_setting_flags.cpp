@@ -1,6 +1,7 @@
 #include "cli/render_setting_flags.h"
 
 #include <charconv>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 
@@ -34,6 +35,23 @@ CLI::Validator InRange(const settings::Setting<T>& setting) {
             " - " + NumberText(setting.max) + "]");
 }
 
+// A seed is any whole number from 0 to 2^64-1. CLI11 alone reads "-1" into a uint64_t as
+// 18446744073709551615, a different image from the one the user asked for, without a word.
+CLI::Validator WholeSeed() {
+    return CLI::Validator(
+        [](std::string& input) -> std::string {
+            uint64_t value = 0;
+            const char* end = input.data() + input.size();
+            const auto [stop, error] = std::from_chars(input.data(), end, value);
+            if (error != std::errc() || stop != end) {
+                return "Value " + input + " is not a seed: use a whole number from 0 to " +
+                       NumberText(std::numeric_limits<uint64_t>::max());
+            }
+            return std::string();
+        },
+        "UINT64");
+}
+
 template <typename T>
 std::string Flag(const settings::Setting<T>& setting) {
     return std::string("--") + setting.flag;
@@ -60,8 +78,9 @@ void AddRenderSettingFlags(CLI::App& cmd, RenderSettingFlags& flags) {
     AddSceneSetting(cmd, settings::kSamplesPerAxis, flags.spp);
     AddSceneSetting(cmd, settings::kWidth, flags.width);
     AddSceneSetting(cmd, settings::kHeight, flags.height);
-    // Every seed is a seed: no range to check.
-    cmd.add_option(Flag(settings::kSeed), flags.seed, settings::kSeed.help)->capture_default_str();
+    cmd.add_option(Flag(settings::kSeed), flags.seed, settings::kSeed.help)
+        ->capture_default_str()
+        ->check(WholeSeed());
     AddSetting(cmd, settings::kTileSize, flags.tile);
     AddSceneSetting(cmd, settings::kMaxDepth, flags.maxDepth);
     AddSceneSetting(cmd, settings::kLightSamples, flags.lightSamples);

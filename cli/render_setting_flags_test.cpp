@@ -116,5 +116,14 @@ TEST(SettingLimits, OnlyTheTablesFiltersAreNamed) {
     EXPECT_NE(CliError("filter", "mitchell"), "");
 }
 
+// CLI11 alone would take "-1" as 2^64-1: a different image, silently.
+TEST(SettingLimits, ANegativeSeedIsRefusedAndEveryUnsignedSeedAdmitted) {
+    EXPECT_NE(CliError("seed", "-1").find("is not a seed"), std::string::npos);
+    EXPECT_NE(CliError("seed", "1.5"), "");
+    EXPECT_EQ(CliError("seed", "0"), "");
+    EXPECT_EQ(CliError("seed", "18446744073709551615"), "");
+    EXPECT_NE(CliError("seed", "18446744073709551616"), "");
+}
+
 }  // namespace
 }  // namespace rayfarm::cli
