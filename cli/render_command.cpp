@@ -1,5 +1,6 @@
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,9 @@
 #include "cli/cli_progress.h"
 #include "cli/cli_stats.h"
 #include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "cli/listen_endpoint.h"
+#include "cli/memory_estimate.h"
 #include "cli/render_setting_flags.h"
 #include "coordinator/farm.h"
 #include "coordinator/farm_journal.h"
@@ -47,13 +51,14 @@ struct RenderFlags {
     std::string journal;  // default: beside the output
     bool resume = false;
     int testWorkerDelayMs = 0;  // tests: makes local workers slow enough to be interrupted
+    uint64_t testMemoryAvailableMb = 0;  // tests: this machine's MemAvailable instead of /proc's
 };
 
 constexpr const char* kKnownExtensions[] = {".png", ".jpg", ".jpeg", ".tif", ".tiff",
                                             ".exr", ".hdr", ".bmp",  ".ppm", ".tga"};
 
-// Checks before rendering that the output can be written, so a long render is never lost
-// to a typo in its file name.
+// Checks before rendering that the output can be written and encoded, so a long render is
+// never lost to a typo in its file name, a read-only folder or a missing image module.
 Status CheckOutputPath(const std::string& path) {
     std::filesystem::path p(path);
     std::string ext = p.extension().string();
@@ -64,11 +69,33 @@ Status CheckOutputPath(const std::string& path) {
         return Status::Error(path + ": unknown image format '" + ext +
                              "' (use .png .jpg .tif .exr .hdr .bmp .ppm or .tga)");
     }
-    std::filesystem::path folder = p.parent_path();
-    if (!folder.empty() && !std::filesystem::is_directory(folder)) {
-        return Status::Error(path + ": folder '" + folder.string() + "' does not exist");
+    return image::CheckCanWrite(path);
+}
+
+// Refuses, before anything is allocated, a render whose frame and tile buffers would not fit
+// in this machine's available memory: 16384x16384 took 7.3 GB without a word. Returns
+// kExitUsage after saying why, else 0.
+int CheckItFits(const RenderFlags& flags, const render::RenderSettings& settings, int threads) {
+    const std::optional<uint64_t> available =
+        flags.testMemoryAvailableMb > 0 ? std::optional(flags.testMemoryAvailableMb << 20)
+                                        : MemoryAvailable();
+    if (!available) return 0;  // not Linux, or no /proc: nothing to compare with
+    const std::string refusal =
+        MemoryRefusal(EstimateRenderMemory(settings, threads), *available);
+    if (refusal.empty()) return 0;
+    std::fprintf(stderr, "rayfarm: error: %s\n", refusal.c_str());
+    return kExitUsage;
+}
+
+// Objects and no light render black (or ambient only): worth a line, not a refusal, since a
+// scene in progress may be lit later.
+void WarnIfUnlit(const std::string& scene, size_t objects, size_t lights) {
+    if (objects > 0 && lights == 0) {
+        std::fprintf(stderr,
+                     "rayfarm: warning: %s has objects but no light: only ambient light, if any, "
+                     "will show\n",
+                     scene.c_str());
     }
-    return Status::Ok();
 }
 
 nlohmann::json FarmJson(const coordinator::FarmOutput& out) {
@@ -112,13 +139,16 @@ int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
     Expected<scene::LoadedWorld> loaded = scene::LoadWorld(flags.scene, format, files);
     if (!loaded) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
-        return 2;
+        return kExitInput;
     }
     settings = MergeSettings(flags.settings, loaded->image);
     report.geometry = render::WorldGeometryStats(loaded->world);
     report.setupSeconds = setupClock.Seconds();
     const int threads =
         flags.threads > 0 ? flags.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    if (const int refused = CheckItFits(flags, settings, threads); refused != 0) return refused;
+    WarnIfUnlit(flags.scene, report.geometry->primitives + report.geometry->planes,
+                loaded->world.lights.size());
     ProgressReporter progress(!flags.quiet);
     render::RenderOutput out =
         render::RenderLocal(loaded->world, settings, threads,
@@ -140,11 +170,17 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
     Expected<farm::FarmScene> read = farm::ReadFarmScene(flags.scene, format);
     if (!read) {
         std::fprintf(stderr, "%s\n", read.status().message().c_str());
-        return 2;
+        return kExitInput;
     }
     settings = MergeSettings(flags.settings, read->image);
     report.sceneCounts = read->counts;
     report.setupSeconds = setupClock.Seconds();
+    // The coordinator holds the frame; local workers' threads hold tiles on this machine too.
+    const int localThreads = flags.workers.value_or(0) * flags.workerThreads;
+    if (const int refused = CheckItFits(flags, settings, localThreads); refused != 0) {
+        return refused;
+    }
+    WarnIfUnlit(flags.scene, read->counts.bounded() + read->counts.planes, read->counts.lights);
     coordinator::FarmOptions options;
     options.localWorkers = flags.workers.value_or(0);
     options.threadsPerWorker = flags.workerThreads;
@@ -169,13 +205,16 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
         std::fprintf(stderr, "rayfarm: error: %s\n", out.status().message().c_str());
         // The shell's convention for a command ended by a signal: 128 + its number.
         const int signal = coordinator::StopSignals::Received();
-        return signal != 0 ? 128 + signal : 1;
+        return signal != 0 ? kExitSignalBase + signal : kExitFarm;
     }
     image = std::move(out->image);
     report.rays = out->rays;
     report.seconds = out->seconds;
     report.tiles = out->tiles;
-    report.threads = options.localWorkers * options.threadsPerWorker;
+    // Every worker's threads, remote ones included: local workers alone said "0 threads" for
+    // a farm of remote workers.
+    report.threads = 0;
+    for (const coordinator::WorkerStats& w : out->workers) report.threads += w.threads;
     report.farm = FarmJson(*out);
     return 0;
 }
@@ -184,7 +223,13 @@ int RunRender(const RenderFlags& flags) {
     util::Stopwatch setupClock;
     if (Status s = CheckOutputPath(flags.output); !s.ok()) {
         std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
-        return 2;
+        return kExitUsage;
+    }
+    if (!flags.listen.empty()) {
+        if (Status s = CheckListenEndpoint(flags.listen); !s.ok()) {
+            std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
+            return kExitUsage;
+        }
     }
     scene::SceneFormat format = scene::FormatFromPath(flags.scene);
     if (!flags.format.empty()) format = *scene::ParseFormatName(flags.format);
@@ -200,7 +245,13 @@ int RunRender(const RenderFlags& flags) {
     if ((flags.resume || !flags.journal.empty()) && !onFarm) {
         std::fprintf(stderr, "rayfarm: error: --resume and --journal are for farm renders "
                              "(--workers or --listen)\n");
-        return 2;
+        return kExitUsage;
+    }
+    if (!flags.preview.empty() && !onFarm) {
+        // A render in this process has no tiles arriving to show; refused rather than ignored.
+        std::fprintf(stderr, "rayfarm: error: --preview is for farm renders (--workers or "
+                             "--listen); a render in this process writes only its output\n");
+        return kExitUsage;
     }
     const int rendered =
         onFarm ? RenderOnTheFarm(flags, format, setupClock, journalPath, settings, image, report)
@@ -215,7 +266,7 @@ int RunRender(const RenderFlags& flags) {
     write.metadata["Software"] = std::string("rayfarm ") + RAYFARM_VERSION + " (" + RAYFARM_GIT_REV + ")";
     if (Status s = image::WriteImage(flags.output, image, write); !s.ok()) {
         std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
-        return 1;
+        return kExitWrite;
     }
     if (onFarm) {
         // The image holds every tile now: nothing is left to resume.
@@ -228,7 +279,7 @@ int RunRender(const RenderFlags& flags) {
         json << ToJson(report).dump(2) << "\n";
         if (!json) {
             std::fprintf(stderr, "rayfarm: error: %s: cannot write stats\n", flags.stats.c_str());
-            return 1;
+            return kExitWrite;
         }
     }
     return 0;
@@ -290,6 +341,7 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode) {
                   "farm renders: continue an interrupted render from its journal (the same "
                   "command plus --resume); refused if the scene or settings changed");
     cmd->add_option("--test-worker-delay-ms", flags->testWorkerDelayMs)->group("");
+    cmd->add_option("--test-memory-available-mb", flags->testMemoryAvailableMb)->group("");
     cmd->callback([flags, &exitCode] { exitCode = RunRender(*flags); });
 }
 

@@ -384,7 +384,9 @@ Status TileBook::RecordFailure(int index, const std::string& peer, const std::st
         tile.timeouts >= rules_.maxTileAttempts) {
         return Status::Error("tile " + std::to_string(index) + " failed " +
                              std::to_string(tile.failures) + " times on " +
-                             std::to_string(tile.failedOn.size()) + " workers; last on worker " +
+                             std::to_string(tile.failedOn.size()) +
+                             (tile.failedOn.size() == 1 ? " worker" : " workers") +
+                             "; last on worker " +
                              NameOf(peer) + ": " + message);
     }
     // While the other copy still runs, it is the retry.

@@ -212,11 +212,12 @@ TEST_F(ChaosResumeTest, AJournalOfAnotherSceneOrOtherSettingsIsRefused) {
     }
     const std::string journal = ReadFile(Journal());
 
-    // Other settings: one more sample per axis.
+    // Other settings: one more sample per axis. A refused resume is a farm error: exit 5
+    // (cli/exit_codes.h).
     std::vector<std::string> moreSamples = FarmArgs({"--resume"});
     *(std::find(moreSamples.begin(), moreSamples.end(), "--spp") + 1) = "3";
     int status = Run(moreSamples, Log("settings"));
-    EXPECT_TRUE(ExitedWith(status, 1)) << ReadFile(Log("settings"));
+    EXPECT_TRUE(ExitedWith(status, 5)) << ReadFile(Log("settings"));
     EXPECT_NE(ReadFile(Log("settings")).find("other render settings"), std::string::npos)
         << ReadFile(Log("settings"));
 
@@ -227,7 +228,7 @@ TEST_F(ChaosResumeTest, AJournalOfAnotherSceneOrOtherSettingsIsRefused) {
                                dir_.path() + "/checker.png");
     std::ofstream(scene, std::ios::app) << "\n# changed\n";
     status = Run(RenderArgs(scene, Output(), {"--workers", "2", "--resume"}), Log("scene"));
-    EXPECT_TRUE(ExitedWith(status, 1)) << ReadFile(Log("scene"));
+    EXPECT_TRUE(ExitedWith(status, 5)) << ReadFile(Log("scene"));
     EXPECT_NE(ReadFile(Log("scene")).find("another scene"), std::string::npos)
         << ReadFile(Log("scene"));
 

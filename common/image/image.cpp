@@ -7,6 +7,10 @@
 #include "common/image/image.h"
 
 #include <dlfcn.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <cstdlib>
 #include <exception>
@@ -17,6 +21,7 @@
 
 #include "common/image/image_module.h"
 #include "common/image/png_writer.h"
+#include "common/image/temporary_path.h"
 
 namespace rayfarm::image {
 namespace {
@@ -199,6 +204,30 @@ const Expected<const RayfarmImageApi*>& ImageModule() {
                                    : std::string(kImageModuleFile));
     }();
     return kModule;
+}
+
+Status CheckCanWrite(const std::string& path) {
+    const std::string prefix = "cannot write image " + path + ": ";
+    const fs::path folder = fs::path(path).parent_path();
+    std::error_code ec;
+    if (!folder.empty() && !fs::is_directory(folder, ec)) {
+        return Status::Error(prefix + "the folder " + folder.string() + " does not exist");
+    }
+    // Creating the very file the writer would create is the only test that also holds for
+    // root, read-only mounts and ACLs; access(W_OK) answers for none of them.
+    const std::string probe = TemporaryPathFor(path);
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd < 0) {
+        const std::string reason = std::generic_category().message(errno);
+        return Status::Error(prefix + "cannot create a file in " +
+                             (folder.empty() ? std::string("the current folder") : folder.string()) +
+                             " (" + reason + ")");
+    }
+    ::close(fd);
+    ::unlink(probe.c_str());
+    if (IsPngPath(path)) return Status::Ok();
+    Expected<const RayfarmImageApi*> module = ModuleFor(prefix);
+    return module ? Status::Ok() : module.status();
 }
 
 // The standard library can throw here too (bad_alloc); the API promises a Status instead, so

@@ -32,6 +32,13 @@ struct WriteOptions {
 // (png_writer.h), every other format through the OpenImageIO module.
 Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options);
 
+// Whether WriteImage(path, …) can succeed, as far as can be known without the pixels: the folder
+// exists and this process can create a file in it, and the format can be encoded (PNG always;
+// any other format needs the OpenImageIO module to load). Meant for before a long render, so
+// that a typo or a read-only folder costs nothing. Creates and removes one hidden file beside
+// `path`. Errors name `path` as given, never the probe file.
+Status CheckCanWrite(const std::string& path);
+
 // Reads any format OpenImageIO knows into linear float RGB (grey is replicated, alpha
 // dropped; 8-bit files tagged or assumed sRGB are linearised).
 Expected<Image> ReadImage(const std::string& path);

@@ -167,7 +167,7 @@ TEST_F(Cli, CompareExitCodes) {
     EXPECT_NE(differ.out.find("psnr"), std::string::npos);
     EXPECT_EQ(Rayfarm("compare " + Path("a.exr") + " " + Path("b.exr") + " --tolerance 10").exitCode, 0);
     CommandResult missing = Rayfarm("compare " + Path("a.exr") + " " + Path("nothing.exr"));
-    EXPECT_EQ(missing.exitCode, 2);
+    EXPECT_EQ(missing.exitCode, 3);  // an input that cannot be read
     EXPECT_NE(missing.err.find("nothing.exr"), std::string::npos);
 }
 
@@ -190,7 +190,7 @@ TEST_F(Cli, BadFlagsAreErrors) {
     EXPECT_NE(ext.exitCode, 0);
     EXPECT_NE(ext.err.find("unknown image format"), std::string::npos);
     CommandResult folder = Rayfarm("render " + scene + " -o " + Path("no/such/a.png"));
-    EXPECT_NE(folder.exitCode, 0);
+    EXPECT_EQ(folder.exitCode, 2);
     EXPECT_NE(folder.err.find("does not exist"), std::string::npos);
     EXPECT_NE(Rayfarm("render " + Path("missing.sdl") + " -o " + Path("a.png")).exitCode, 0);
     CommandResult help = Rayfarm("render --help");
@@ -200,6 +200,167 @@ TEST_F(Cli, BadFlagsAreErrors) {
                              "--transfer", "--workers", "--listen", "--preview"}) {
         EXPECT_NE(help.out.find(flag), std::string::npos) << flag;
     }
+}
+
+// CLI11 alone says "The following arguments were not expected" and "A subcommand is required".
+TEST_F(Cli, AMisspelledFlagOrVerbIsNamedWithTheNearestOne) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    CommandResult flag = Rayfarm("render " + scene + " -o " + Path("a.png") + " --wdith 100");
+    EXPECT_EQ(flag.exitCode, 2);
+    EXPECT_NE(flag.err.find("unknown option '--wdith'; did you mean '--width'?"),
+              std::string::npos)
+        << flag.err;
+    CommandResult joined = Rayfarm("render " + scene + " -o " + Path("a.png") + " --thread=2");
+    EXPECT_NE(joined.err.find("unknown option '--thread'; did you mean '--threads'?"),
+              std::string::npos)
+        << joined.err;
+    CommandResult verb = Rayfarm("rendr " + scene + " -o " + Path("a.png"));
+    EXPECT_EQ(verb.exitCode, 2);
+    EXPECT_NE(verb.err.find("unknown command 'rendr'; did you mean 'render'?"), std::string::npos)
+        << verb.err;
+    CommandResult far = Rayfarm("render " + scene + " -o " + Path("a.png") + " --zzzzzzzz");
+    EXPECT_EQ(far.exitCode, 2);
+    EXPECT_NE(far.err.find("unknown option '--zzzzzzzz'"), std::string::npos) << far.err;
+    EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
+    EXPECT_FALSE(fs::exists(Path("a.png")));
+}
+
+// Each of these used to be taken and mean something else: seed 2^64-1, port 34463, a preview
+// never written, ZeroMQ's bare "Invalid argument".
+TEST_F(Cli, ValuesThatWouldMeanSomethingElseAreRefusedBeforeAnythingStarts) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    const std::string render = "render " + scene + " -o " + Path("a.png");
+    CommandResult seed = Rayfarm(render + " --seed -1");
+    EXPECT_EQ(seed.exitCode, 2);
+    EXPECT_NE(seed.err.find("is not a seed"), std::string::npos) << seed.err;
+    CommandResult port = Rayfarm(render + " --workers 1 --listen tcp://127.0.0.1:99999");
+    EXPECT_EQ(port.exitCode, 2);
+    EXPECT_NE(port.err.find("port '99999'"), std::string::npos) << port.err;
+    EXPECT_NE(port.err.find("1 to 65535"), std::string::npos) << port.err;
+    CommandResult scheme = Rayfarm(render + " --listen 127.0.0.1:23471");
+    EXPECT_EQ(scheme.exitCode, 2);
+    EXPECT_NE(scheme.err.find("tcp://HOST:PORT or ipc://PATH"), std::string::npos) << scheme.err;
+    CommandResult preview = Rayfarm(render + " --preview " + Path("p.png"));
+    EXPECT_EQ(preview.exitCode, 2);
+    EXPECT_NE(preview.err.find("--preview is for farm renders"), std::string::npos)
+        << preview.err;
+    EXPECT_FALSE(fs::exists(Path("a.png")));
+    EXPECT_FALSE(fs::exists(Path("p.png")));
+}
+
+// A folder nobody may create files in (root included) and an .exr without the image module:
+// both used to be found only after the render, named by the hidden temporary file.
+TEST_F(Cli, AnOutputThatCannotBeWrittenIsRefusedBeforeTheRender) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    CommandResult denied = Rayfarm("render " + scene + " -o /proc/rayfarm-cli-test.png");
+    EXPECT_EQ(denied.exitCode, 2);
+    EXPECT_NE(denied.err.find("cannot write image /proc/rayfarm-cli-test.png: cannot create a "
+                              "file in /proc"),
+              std::string::npos)
+        << denied.err;
+    EXPECT_EQ(denied.err.find(".tmp-"), std::string::npos) << denied.err;
+    EXPECT_EQ(denied.out, "");  // no summary: nothing was rendered
+    CommandResult encoder = Rayfarm("render " + scene + " -o " + Path("a.exr"),
+                                    "RAYFARM_IMAGE_MODULE=" + Path("no-such-module.so"));
+    EXPECT_EQ(encoder.exitCode, 2);
+    EXPECT_NE(encoder.err.find("cannot write image " + Path("a.exr")), std::string::npos)
+        << encoder.err;
+    EXPECT_EQ(encoder.out, "");
+    EXPECT_FALSE(fs::exists(Path("a.exr")));
+    // PNG needs no module: the same environment renders it.
+    EXPECT_EQ(Rayfarm("render " + scene + " -o " + Path("a.png") + " -q",
+                      "RAYFARM_IMAGE_MODULE=" + Path("no-such-module.so"))
+                  .exitCode,
+              0);
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 4)
+        << "the probe file was left behind";  // small.sdl, a.png, stdout, stderr
+}
+
+TEST_F(Cli, ARenderTooLargeForTheMemoryIsRefusedWithTheEstimate) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    const std::string args = " --width 4096 --height 4096 --threads 2 --test-memory-available-mb 100";
+    for (const std::string farm : {"", " --workers 1"}) {
+        CommandResult big = Rayfarm("render " + scene + " -o " + Path("a.png") + args + farm);
+        EXPECT_EQ(big.exitCode, 2) << farm;
+        // 4096 x 4096 pixels x 28 bytes: the frame alone is 448 MB.
+        EXPECT_NE(big.err.find("needs about"), std::string::npos) << big.err;
+        EXPECT_NE(big.err.find("the frame 448 MB"), std::string::npos) << big.err;
+        EXPECT_NE(big.err.find("100 MB is available; lower --width and --height"),
+                  std::string::npos)
+            << big.err;
+        EXPECT_FALSE(fs::exists(Path("a.png")));
+    }
+    EXPECT_EQ(Rayfarm("render " + scene + " -o " + Path("a.png") +
+                      " -q --test-memory-available-mb 100")
+                  .exitCode,
+              0);
+}
+
+TEST_F(Cli, AnUnlitSceneRendersWithAWarning) {
+    const std::string scene = Write("dark.sdl", "camera { eye 0 1 4  look_at 0 0 0 }\n"
+                                                "image { width 8  height 6 }\n"
+                                                "sphere { center 0 0 0  radius 1 }\n");
+    for (const std::string farm : {"", " --workers 1"}) {
+        CommandResult run = Rayfarm("render " + scene + " -o " + Path("a.png") + " -q" + farm);
+        EXPECT_EQ(run.exitCode, 0) << run.err;
+        EXPECT_NE(run.err.find("has objects but no light"), std::string::npos) << run.err;
+    }
+    const std::string lit = Write("small.sdl", kSmallScene);
+    EXPECT_EQ(Rayfarm("render " + lit + " -o " + Path("b.png") + " -q").err.find("no light"),
+              std::string::npos);
+}
+
+// The one table (cli/exit_codes.h), printed by --help and kept by every verb.
+TEST_F(Cli, EveryVerbExitsWithTheDocumentedCodes) {
+    CommandResult help = Rayfarm("--help");
+    EXPECT_EQ(help.exitCode, 0);
+    for (const char* row : {"Exit codes (every verb):", "  0        done", "  1        the answer",
+                            "  2        bad command line", "  3        an input cannot be read",
+                            "  4        an output cannot be written", "  5        the farm failed",
+                            "  128+N    ended by signal N"}) {
+        EXPECT_NE(help.out.find(row), std::string::npos) << row << "\n" << help.out;
+    }
+    const std::string scene = Write("small.sdl", kSmallScene);
+    const std::string broken = Write("broken.sdl", "sphere { center 0 0 0  raduis 1 }\n");
+    // 2: the command line.
+    EXPECT_EQ(Rayfarm("render " + scene + " -o " + Path("a.png") + " --bogus").exitCode, 2);
+    EXPECT_EQ(Rayfarm("render " + scene + " -o " + Path("a.png") + " --spp 0").exitCode, 2);
+    EXPECT_EQ(Rayfarm("render " + scene).exitCode, 2);
+    EXPECT_EQ(Rayfarm("compare " + Path("a.png")).exitCode, 2);
+    EXPECT_EQ(Rayfarm("convert " + scene).exitCode, 2);
+    EXPECT_EQ(Rayfarm("trade " + scene + " --bogus").exitCode, 2);
+    EXPECT_EQ(Rayfarm("keygen").exitCode, 2);
+    EXPECT_EQ(Rayfarm("").exitCode, 2);
+    // 3: an input.
+    EXPECT_EQ(Rayfarm("render " + broken + " -o " + Path("a.png")).exitCode, 3);
+    EXPECT_EQ(Rayfarm("render " + broken + " -o " + Path("a.png") + " --workers 1").exitCode, 3);
+    EXPECT_EQ(Rayfarm("convert " + broken + " -o " + Path("b.sdl")).exitCode, 3);
+    EXPECT_EQ(Rayfarm("compare " + scene + " " + scene).exitCode, 3);
+    // 4: an output.
+    EXPECT_EQ(Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --stats /proc/x.json")
+                  .exitCode,
+              4);
+    EXPECT_EQ(Rayfarm("convert " + scene + " -o /proc/x.sdl").exitCode, 4);
+    // 5: the farm. Nobody connects to this endpoint.
+    CommandResult lonely = Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --listen ipc://" +
+                                   Path("farm.ipc") + " --worker-timeout 0.5");
+    EXPECT_EQ(lonely.exitCode, 5) << lonely.err;
+}
+
+// A farm of remote workers only: the summary counts their threads, not the zero local ones.
+TEST_F(Cli, ARemoteOnlyFarmCountsItsWorkersThreads) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    const std::string endpoint = "ipc://" + Path("farm.ipc");
+    const std::string command =
+        "timeout 60 " + std::string(RAYFARM_BIN_DIR) + "/rayfarm-worker --once --threads 2 "
+        "--connect " + endpoint + " >/dev/null 2>&1 & worker=$!; timeout 60 " +
+        std::string(RAYFARM_BIN_DIR) + "/rayfarm render " + scene + " -o " + Path("a.png") +
+        " --listen " + endpoint + " --stats " + Path("s.json") + " >" + Path("out") + " 2>" +
+        Path("err") + "; rc=$?; kill $worker 2>/dev/null; wait $worker; exit $rc";
+    const int status = std::system(("bash -c '" + command + "'").c_str());
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(Path("err"));
+    EXPECT_NE(Slurp(Path("out")).find(", 2 threads\n"), std::string::npos) << Slurp(Path("out"));
+    EXPECT_EQ(nlohmann::json::parse(Slurp(Path("s.json")))["threads"], 2);
 }
 
 TEST_F(Cli, NffRendersAndConvertsToEquivalentSdl) {
