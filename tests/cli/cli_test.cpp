@@ -393,7 +393,7 @@ TEST_F(Cli, ConvertWritesAssetPathsRelativeToTheOutput) {
                   .exitCode,
               0);
     const CommandResult missing = Rayfarm("convert scenes/t.sdl -o out/nodir/x.sdl", inDir);
-    EXPECT_EQ(missing.exitCode, 1);
+    EXPECT_EQ(missing.exitCode, 4);  // an output that cannot be written
     EXPECT_NE(missing.err.find("out/nodir/x.sdl: cannot write: the folder out/nodir does not "
                                "exist"),
               std::string::npos)
