@@ -10,7 +10,8 @@ Assembler::Assembler(const FrameLayout& layout, const Filter& filter)
     : layout_(layout),
       filter_(filter),
       bandSlot_(size_t(layout.width()) * layout.height(), -1),
-      done_(size_t(layout.tileCount()), 0) {
+      done_(size_t(layout.tileCount()), 0),
+      tileRays_(size_t(layout.tileCount())) {
     image_.width = layout.width();
     image_.height = layout.height();
     image_.pixels.assign(size_t(image_.width) * image_.height, Color(0.0f));
@@ -24,8 +25,7 @@ Assembler::Assembler(const FrameLayout& layout, const Filter& filter)
     partialSeen_.assign(partials_.size(), 0);
 }
 
-Status Assembler::Add(const TileResult& result, bool* accepted) {
-    if (accepted) *accepted = false;
+Status Assembler::CheckShape(const TileResult& result) const {
     if (result.tileIndex < 0 || result.tileIndex >= layout_.tileCount()) {
         return Status::Error("tile index " + std::to_string(result.tileIndex) + " out of range");
     }
@@ -44,8 +44,15 @@ Status Assembler::Add(const TileResult& result, bool* accepted) {
                              std::to_string(result.borderPartials.size()) + " partials; expected " +
                              std::to_string(interior) + " and " + std::to_string(partials));
     }
+    return Status::Ok();
+}
+
+Status Assembler::Add(const TileResult& result, bool* accepted) {
+    if (accepted) *accepted = false;
+    RAYFARM_RETURN_IF_ERROR(CheckShape(result));
     if (done_[size_t(result.tileIndex)]) return Status::Ok();
 
+    const TileRect rect = layout_.Tile(result.tileIndex);
     size_t next = 0;
     for (int y = rect.y0; y < rect.y1; ++y) {
         for (int x = rect.x0; x < rect.x1; ++x) {
@@ -63,8 +70,29 @@ Status Assembler::Add(const TileResult& result, bool* accepted) {
     done_[size_t(result.tileIndex)] = 1;
     ++tilesDone_;
     rays_ += result.rays;
+    tileRays_[size_t(result.tileIndex)] = result.rays;
     if (accepted) *accepted = true;
     return Status::Ok();
+}
+
+void Assembler::Remove(int index) {
+    RAYFARM_CHECK(index >= 0 && index < layout_.tileCount() && done_[size_t(index)]);
+    // The interior pixels stay until the tile comes again and overwrites them; the preview
+    // shows the tile as pending meanwhile. Its partials must stop counting at once.
+    layout_.ForEachBorderPartial(layout_.Tile(index), [&](int px, int py, int k) {
+        const int32_t slot = bandSlot_[size_t(py) * layout_.width() + px];
+        const size_t partial = size_t(slot) * kNeighbourhood + size_t(k);
+        partials_[partial] = Color(0.0f);
+        partialSeen_[partial] = 0;
+    });
+    const RayCounts& rays = tileRays_[size_t(index)];
+    rays_.camera -= rays.camera;
+    rays_.shadow -= rays.shadow;
+    rays_.reflection -= rays.reflection;
+    rays_.refraction -= rays.refraction;
+    tileRays_[size_t(index)] = RayCounts{};
+    done_[size_t(index)] = 0;
+    --tilesDone_;
 }
 
 image::Image Assembler::Finish() {

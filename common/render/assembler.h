@@ -23,9 +23,17 @@ public:
     // Checks the result's shape against the layout; a duplicate tile is ignored (returns Ok,
     // `accepted` false). Errors describe what is malformed.
     Status Add(const TileResult& result, bool* accepted = nullptr);
+    // Add's checks alone: Ok when the result fits the layout, which Add then cannot refuse.
+    Status CheckShape(const TileResult& result) const;
+
+    // Takes tile `index` back out, as if it had never arrived (its worker was caught lying):
+    // its pixels, partials and rays no longer count, and the tile may be added again, when
+    // its pixels and partials are overwritten. Requires HasTile(index).
+    void Remove(int index);
 
     bool HasTile(int index) const { return done_[size_t(index)] != 0; }
     int tilesDone() const { return tilesDone_; }
+    int tileCount() const { return layout_.tileCount(); }
     bool Complete() const { return tilesDone_ == layout_.tileCount(); }
     const RayCounts& rays() const { return rays_; }
 
@@ -45,6 +53,7 @@ private:
     util::LargeVector<Color> partials_;
     util::LargeVector<uint8_t> partialSeen_;
     std::vector<uint8_t> done_;
+    std::vector<RayCounts> tileRays_;  // what each tile added to rays_, for Remove
     int tilesDone_ = 0;
     RayCounts rays_;
 };

@@ -98,6 +98,40 @@ TEST_F(AssemblerTest, ADuplicateTileIsIgnored) {
     EXPECT_EQ(preview.at(5, 0), result.interiorPixels[0]);  // tile 1's first interior pixel
 }
 
+// A tile taken back out (its worker lied) and sent again honestly leaves no trace of the lie:
+// not in the interior pixels, the band pixels' partials nor the ray counts.
+TEST_F(AssemblerTest, ARemovedTileLeavesNoTraceOnceSentAgain) {
+    const FrameLayout layout(13, 10, 4, filter_);
+    Assembler honest(layout, filter_);
+    Assembler lied(layout, filter_);
+    for (int tile = 0; tile < layout.tileCount(); ++tile) {
+        ASSERT_TRUE(honest.Add(ResultOf(layout, filter_, tile)).ok());
+        TileResult lie = ResultOf(layout, filter_, tile);
+        if (tile == 5) {
+            for (Color& c : lie.interiorPixels) c = Color(7.0f);
+            for (Color& c : lie.borderPartials) c = Color(3.0f);
+            lie.rays.camera += 1000;
+        }
+        ASSERT_TRUE(lied.Add(lie).ok());
+    }
+    ASSERT_TRUE(lied.Complete());
+    lied.Remove(5);
+    EXPECT_FALSE(lied.HasTile(5));
+    EXPECT_FALSE(lied.Complete());
+    EXPECT_EQ(lied.tilesDone(), layout.tileCount() - 1);
+    EXPECT_EQ(lied.Preview(Color(-1.0f)).at(layout.Tile(5).x0, layout.Tile(5).y0),
+              Color(-1.0f));
+    bool accepted = false;
+    ASSERT_TRUE(lied.Add(ResultOf(layout, filter_, 5), &accepted).ok());
+    EXPECT_TRUE(accepted);
+    ASSERT_TRUE(lied.Complete());
+    EXPECT_EQ(lied.rays().camera, honest.rays().camera);
+    const image::Image a = honest.Finish(), b = lied.Finish();
+    for (int y = 0; y < layout.height(); ++y) {
+        for (int x = 0; x < layout.width(); ++x) ASSERT_EQ(a.at(x, y), b.at(x, y)) << x << "," << y;
+    }
+}
+
 TEST_F(AssemblerTest, MalformedResultsAreRefusedWithAReason) {
     const FrameLayout layout(8, 8, 4, filter_);
     Assembler assembler(layout, filter_);
