@@ -1,5 +1,7 @@
 #include "coordinator/farm_journal.h"
 
+#include <algorithm>
+
 #include "common/farm/convert.h"
 
 namespace rayfarm::coordinator {
@@ -11,6 +13,18 @@ std::string DefaultJournalPath(const std::string& outputPath) {
 JournalHeader JournalHeaderOf(const std::string& bundleHash,
                               const proto::RenderSettings& settings) {
     return JournalHeader{bundleHash, settings.SerializeAsString()};
+}
+
+std::string TileRecord(const proto::TileResult& accepted) {
+    proto::JournalRecord record;
+    *record.mutable_tile() = accepted;
+    return record.SerializeAsString();
+}
+
+std::string DiscardRecord(int tileIndex) {
+    proto::JournalRecord record;
+    record.mutable_discard()->set_tile_index(tileIndex);
+    return record.SerializeAsString();
 }
 
 Expected<ReplayedTiles> ReplayJournal(const std::string& path, const JournalContents& contents,
@@ -28,11 +42,22 @@ Expected<ReplayedTiles> ReplayJournal(const std::string& path, const JournalCont
     replayed.droppedBytes = contents.droppedBytes;
     for (size_t i = 0; i < contents.records.size(); ++i) {
         const std::string where = path + ": record " + std::to_string(i + 1) + ": ";
-        proto::TileResult message;
-        if (!message.ParseFromString(contents.records[i])) {
+        proto::JournalRecord record;
+        if (!record.ParseFromString(contents.records[i]) ||
+            record.record_case() == proto::JournalRecord::RECORD_NOT_SET) {
             return Status::Error(where + "not a tile result" + fresh);
         }
-        Expected<render::TileResult> result = farm::FromProto(message);
+        if (record.has_discard()) {
+            const int index = record.discard().tile_index();
+            if (index < 0 || index >= assembler.tileCount() || !assembler.HasTile(index)) {
+                return Status::Error(where + "discards tile " + std::to_string(index) +
+                                     ", which is not in the image" + fresh);
+            }
+            assembler.Remove(index);
+            std::erase(replayed.tileIndices, index);
+            continue;
+        }
+        Expected<render::TileResult> result = farm::FromProto(record.tile());
         if (!result.ok()) return Status::Error(where + result.status().message() + fresh);
         // The coordinator journals a tile once, when it first enters the image; a repeat
         // means the file is not what this coordinator wrote.

@@ -22,16 +22,24 @@ std::string DefaultJournalPath(const std::string& outputPath);
 // pixel changes the header.
 JournalHeader JournalHeaderOf(const std::string& bundleHash, const proto::RenderSettings& settings);
 
+// The records a farm render appends: a tile result that went into the image; a tile taken
+// back out of it (verification caught the worker that sent it lying). Tiles to verify are
+// journalled only once verified, so a resumed render trusts nothing a second opinion was
+// still to check; a liar's unverified tiles were journalled when they went into the image,
+// and its discard records take them out again on --resume.
+std::string TileRecord(const proto::TileResult& accepted);
+std::string DiscardRecord(int tileIndex);
+
 // The tiles a journal gave back.
 struct ReplayedTiles {
-    std::vector<int> tileIndices;  // in journal order
+    std::vector<int> tileIndices;  // in the image, in journal order
     uint64_t droppedBytes = 0;     // a torn or damaged tail, not trusted
 };
 
 // Feeds every journalled tile result into `assembler`. Errors (the render must not resume
 // from this journal; each names `path` and says what to do): a header of another scene or
-// other settings; a record that is not a tile result, does not fit the assembler's layout, or
-// repeats a tile. The assembler may hold some of the tiles when it errors.
+// other settings; a record that is not a tile result or a discard, does not fit the
+// assembler's layout, repeats a tile still in the image, or discards one not in it. The assembler may hold some of the tiles when it errors.
 Expected<ReplayedTiles> ReplayJournal(const std::string& path, const JournalContents& contents,
                                       const JournalHeader& expected, render::Assembler& assembler);
 

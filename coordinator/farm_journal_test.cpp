@@ -20,8 +20,8 @@ protected:
         header_ = JournalHeaderOf("bundle-hash", settings_);
     }
 
-    // The bytes a coordinator journals for tile `index`: pixels that fit the layout.
-    std::string Record(int index) const {
+    // The result a coordinator journals for tile `index`: pixels that fit the layout.
+    proto::TileResult Message(int index) const {
         render::TileResult result;
         result.tileIndex = index;
         result.rect = layout_.Tile(index);
@@ -36,8 +36,9 @@ protected:
             result.rect, [&](int, int, int) { result.borderPartials.push_back(Color(0.25f)); });
         proto::TileResult message;
         farm::ToProto(result, farm::TileKey{7, index, 1}, &message);
-        return message.SerializeAsString();
+        return message;
     }
+    std::string Record(int index) const { return TileRecord(Message(index)); }
 
     JournalContents Contents(std::vector<std::string> records) const {
         JournalContents contents;
@@ -92,22 +93,20 @@ TEST_F(ReplayJournalTest, RefusesRecordsThatAreNotTilesOfThisLayout) {
     }
     {
         render::Assembler assembler(layout_, filter_);
-        proto::TileResult message;
-        ASSERT_TRUE(message.ParseFromString(Record(5)));
+        proto::TileResult message = Message(5);
         message.mutable_key()->set_tile_index(6);  // the frame has six tiles: 0 to 5
-        Expected<ReplayedTiles> outside = ReplayJournal(
-            "j", Contents({Record(0), message.SerializeAsString()}), header_, assembler);
+        Expected<ReplayedTiles> outside =
+            ReplayJournal("j", Contents({Record(0), TileRecord(message)}), header_, assembler);
         ASSERT_FALSE(outside.ok());
         EXPECT_NE(outside.status().message().find("out of range"), std::string::npos);
     }
     {
         // Tile 1's pixels under tile 0's name: the wrong rectangle.
         render::Assembler assembler(layout_, filter_);
-        proto::TileResult message;
-        ASSERT_TRUE(message.ParseFromString(Record(1)));
+        proto::TileResult message = Message(1);
         message.mutable_key()->set_tile_index(0);
         Expected<ReplayedTiles> misfit =
-            ReplayJournal("j", Contents({message.SerializeAsString()}), header_, assembler);
+            ReplayJournal("j", Contents({TileRecord(message)}), header_, assembler);
         ASSERT_FALSE(misfit.ok());
     }
     {
@@ -117,6 +116,34 @@ TEST_F(ReplayJournalTest, RefusesRecordsThatAreNotTilesOfThisLayout) {
         ASSERT_FALSE(twice.ok());
         EXPECT_NE(twice.status().message().find("a second time"), std::string::npos);
     }
+    {
+        // A bare tile result, as version 1 journalled them, is not a record.
+        render::Assembler assembler(layout_, filter_);
+        Expected<ReplayedTiles> bare = ReplayJournal(
+            "j", Contents({Message(0).SerializeAsString()}), header_, assembler);
+        ASSERT_FALSE(bare.ok());
+    }
+    {
+        render::Assembler assembler(layout_, filter_);
+        Expected<ReplayedTiles> absent =
+            ReplayJournal("j", Contents({Record(3), DiscardRecord(2)}), header_, assembler);
+        ASSERT_FALSE(absent.ok());
+        EXPECT_NE(absent.status().message().find("not in the image"), std::string::npos);
+    }
+}
+
+// A liar's tiles were journalled when they went into the image; its discard records take them
+// out again, and the honest result journalled later is the one a resume trusts.
+TEST_F(ReplayJournalTest, ADiscardedTileIsNotReusedUntilJournalledAgain) {
+    render::Assembler assembler(layout_, filter_);
+    Expected<ReplayedTiles> replayed = ReplayJournal(
+        "j", Contents({Record(1), Record(4), Record(2), DiscardRecord(4), DiscardRecord(1),
+                       Record(1)}),
+        header_, assembler);
+    ASSERT_TRUE(replayed.ok()) << replayed.status().message();
+    EXPECT_EQ(replayed->tileIndices, (std::vector<int>{2, 1}));
+    EXPECT_EQ(assembler.tilesDone(), 2);
+    EXPECT_FALSE(assembler.HasTile(4));
 }
 
 }  // namespace

@@ -26,7 +26,8 @@ namespace rayfarm::coordinator {
 //   then records: payload length (u32), CRC-32 of the length's 4 bytes and the payload (u32),
 //   payload bytes. Record 0 is the header; a payload is at most kMaxRecordBytes.
 
-inline constexpr uint32_t kJournalVersion = 1;
+// Version 2: a farm render's records became tagged (a tile, or a tile taken back out).
+inline constexpr uint32_t kJournalVersion = 2;
 // The largest record written or read: a tile result as large as the wire carries
 // (net::kMaxMessageBytes). A damaged length can make the reader allocate no more than this,
 // and never more than the file still holds.
