@@ -6,11 +6,16 @@
 
 #include "common/util/check.h"
 #include "common/util/log.h"
+#include "coordinator/verify.h"
 
 namespace rayfarm::coordinator {
 
 TileBook::TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules, Now now)
-    : renderId_(renderId), rules_(rules), now_(std::move(now)), tiles_(size_t(tileCount)) {
+    : renderId_(renderId),
+      rules_(rules),
+      now_(std::move(now)),
+      tiles_(size_t(tileCount)),
+      verify_(TilesToVerify(rules.verifySeed, tileCount, rules.verifyFraction)) {
     for (int i = 0; i < tileCount; ++i) pending_.push_back(i);
 }
 
@@ -26,7 +31,10 @@ void TileBook::MarkDone(int tileIndex) {
 void TileBook::Join(const std::string& peer, const std::string& name) {
     WorkerBook worker;
     worker.name = name;
+    worker.blocked = std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) !=
+                     blockedPeers_.end();
     workers_.insert_or_assign(peer, std::move(worker));
+    names_[peer] = name;
 }
 
 void TileBook::Leave(const std::string& peer) {
@@ -41,9 +49,9 @@ void TileBook::VoidCopies(const std::string& peer, WorkerBook& worker) {
     // another worker waits for that one instead of going back to the queue.
     for (int index : worker.inFlight) {
         Tile& tile = tiles_[size_t(index)];
-        if (tile.stage != Stage::kOut) continue;
+        if (tile.stage != Stage::kOut && tile.stage != Stage::kChecking) continue;
         std::erase_if(tile.copies, [&](const Copy& c) { return c.peer == peer; });
-        if (tile.copies.empty()) Requeue(index);
+        if (tile.copies.empty()) Redeal(index);
     }
     worker.inFlight.clear();
 }
@@ -62,8 +70,8 @@ bool TileBook::Answer(const std::string& peer, const farm::TileKey& key) {
     WorkerBook* worker = Find(peer);
     if (!worker) return false;
     const Tile* tile = Find(key);
-    const bool held =
-        tile && tile->stage == Stage::kOut && FindCopy(*tile, peer, key.attempt) != nullptr;
+    const bool held = tile && (tile->stage == Stage::kOut || tile->stage == Stage::kChecking) &&
+                      FindCopy(*tile, peer, key.attempt) != nullptr;
     const auto owed = std::find(worker->cancelled.begin(), worker->cancelled.end(), key);
     const bool wasCancelled = owed != worker->cancelled.end();
     if (wasCancelled) worker->cancelled.erase(owed);
@@ -73,9 +81,20 @@ bool TileBook::Answer(const std::string& peer, const farm::TileKey& key) {
     return held;
 }
 
-void TileBook::Accept(const std::string& peer, const farm::TileKey& key) {
+Verdict TileBook::Accept(const std::string& peer, const farm::TileKey& key) {
     Tile* tile = Find(key);
     RAYFARM_CHECK(tile && FindCopy(*tile, peer, key.attempt));
+    std::erase(Find(peer)->inFlight, key.tileIndex);
+    auto isWinner = [&](const Copy& c) { return c.peer == peer && c.attempt == key.attempt; };
+    if (tile->stage == Stage::kChecking) {
+        // The second opinion: the caller compares it with the held result.
+        std::erase_if(tile->copies, isWinner);
+        const std::vector<Copy> others = std::move(tile->copies);
+        tile->copies.clear();
+        for (const Copy& copy : others) Cancel(key.tileIndex, copy, "the check is in");
+        tile->checker = peer;
+        return Verdict::kCompare;
+    }
     const Copy& winner = *FindCopy(*tile, peer, key.attempt);
     latencies_.push_back(net::SecondsBetween(winner.dealt, now_()));
     if (winner.backup) {
@@ -83,7 +102,22 @@ void TileBook::Accept(const std::string& peer, const farm::TileKey& key) {
         spdlog::info("farm: render {}: worker {}: backup copy of tile {} won",
                      farm::ShortRenderId(renderId_), NameOf(peer), key.tileIndex);
     }
-    std::erase(Find(peer)->inFlight, key.tileIndex);
+    tile->claimedBy = peer;
+    if (verify_[size_t(key.tileIndex)]) {
+        // Held until checked. A copy still out on another worker (a backup) is the check.
+        tile->stage = Stage::kChecking;
+        std::erase_if(tile->copies, isWinner);
+        std::vector<Copy> sameWorker;
+        std::erase_if(tile->copies, [&](const Copy& c) {
+            if (c.peer == peer) sameWorker.push_back(c);
+            return c.peer == peer;
+        });
+        for (const Copy& copy : sameWorker) {
+            Cancel(key.tileIndex, copy, "a check must come from another worker");
+        }
+        if (tile->copies.empty()) Redeal(key.tileIndex);
+        return Verdict::kHold;
+    }
     const std::vector<Copy> copies = std::move(tile->copies);
     tile->copies.clear();
     tile->stage = Stage::kDone;
@@ -93,6 +127,103 @@ void TileBook::Accept(const std::string& peer, const farm::TileKey& key) {
             Cancel(key.tileIndex, copy, "the other copy finished first");
         }
     }
+    return Verdict::kIntoImage;
+}
+
+void TileBook::Checked(int tileIndex, bool same) {
+    RAYFARM_CHECK(tileIndex >= 0 && tileIndex < tileCount());
+    Tile& tile = tiles_[size_t(tileIndex)];
+    RAYFARM_CHECK(tile.stage == Stage::kChecking && !tile.checker.empty() && !tile.ownPending);
+    if (same) {
+        ++counters_.tilesChecked;
+        tile.stage = Stage::kDone;
+        tile.checker.clear();
+        ++done_;
+        return;
+    }
+    ++counters_.mismatches;
+    spdlog::warn("farm: render {}: tile {}: the results of workers {} and {} differ; the "
+                 "coordinator renders it to tell which lied",
+                 farm::ShortRenderId(renderId_), tileIndex, names_[tile.claimedBy],
+                 names_[tile.checker]);
+    RenderHere(tileIndex);
+}
+
+bool TileBook::WantsOwnResult(int tileIndex) const {
+    return tileIndex >= 0 && tileIndex < tileCount() && tiles_[size_t(tileIndex)].ownPending;
+}
+
+int TileBook::OwnRendersPending() const {
+    return int(std::count_if(tiles_.begin(), tiles_.end(),
+                             [](const Tile& tile) { return tile.ownPending; }));
+}
+
+void TileBook::Judge(int tileIndex, bool claimMatches, bool checkMatches) {
+    RAYFARM_CHECK(WantsOwnResult(tileIndex));
+    Tile& tile = tiles_[size_t(tileIndex)];
+    RAYFARM_CHECK(tile.stage == Stage::kChecking && tile.copies.empty());
+    const std::string claimant = tile.claimedBy;
+    const std::string checker = tile.checker;
+    // The coordinator's own bytes go into the image: no later verdict on a worker can touch
+    // this tile.
+    tile.ownPending = false;
+    tile.stage = Stage::kDone;
+    tile.claimedBy.clear();
+    tile.checker.clear();
+    ++done_;
+    ++counters_.tilesChecked;
+    if (checker.empty() && !claimMatches) ++counters_.mismatches;  // the coordinator checked
+    const std::string tileName = "tile " + std::to_string(tileIndex);
+    if (!claimMatches) {
+        Distrust(claimant, "its result for " + tileName + " is not the coordinator's own");
+    }
+    if (!checker.empty() && !checkMatches) {
+        Distrust(checker, "its check of " + tileName + " is not the coordinator's own");
+    }
+}
+
+void TileBook::RenderHere(int index) {
+    tiles_[size_t(index)].ownPending = true;
+    ++counters_.ownRenders;
+    orders_.push_back({Order::Kind::kRenderHere, "", farm::TileKey{renderId_, index, 0}});
+}
+
+void TileBook::Distrust(const std::string& peer, const std::string& why) {
+    if (peer.empty() || std::find(liarPeers_.begin(), liarPeers_.end(), peer) != liarPeers_.end()) {
+        return;
+    }
+    liarPeers_.push_back(peer);
+    counters_.liars.push_back(names_[peer]);
+    if (Find(peer)) {
+        Block(peer, why);
+    } else {
+        spdlog::warn("farm: render {}: worker {} (gone) is blocked for the rest of the render: {}",
+                     farm::ShortRenderId(renderId_), names_[peer], why);
+        if (std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) == blockedPeers_.end()) {
+            blockedPeers_.push_back(peer);  // not to come back
+        }
+    }
+    int discarded = 0;
+    for (int index = 0; index < tileCount(); ++index) {
+        Tile& tile = tiles_[size_t(index)];
+        if (tile.claimedBy != peer) continue;
+        if (tile.stage != Stage::kDone && tile.stage != Stage::kChecking) continue;
+        orders_.push_back({Order::Kind::kDiscard, peer, farm::TileKey{renderId_, index, 0}});
+        if (tile.stage == Stage::kDone) --done_;
+        const std::vector<Copy> checks = std::move(tile.copies);
+        tile.copies.clear();
+        for (const Copy& copy : checks) Cancel(index, copy, "it checks a liar's result");
+        std::erase(checks_, index);
+        tile.claimedBy.clear();
+        tile.checker.clear();
+        tile.ownPending = false;  // a stale own result is dropped (WantsOwnResult)
+        Requeue(index);
+        ++discarded;
+    }
+    counters_.tilesDiscarded += discarded;
+    spdlog::warn("farm: render {}: worker {} lied: the {} other tiles whose result it sent "
+                 "are discarded and rendered again",
+                 farm::ShortRenderId(renderId_), names_[peer], discarded);
 }
 
 Status TileBook::Fail(const std::string& peer, const farm::TileKey& key,
@@ -123,6 +254,9 @@ void TileBook::Block(const std::string& peer, const std::string& why) {
     worker->cancelled.clear();
     worker->credits = 0;
     worker->blocked = true;
+    if (std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) == blockedPeers_.end()) {
+        blockedPeers_.push_back(peer);
+    }
     spdlog::warn("farm: render {}: worker {} is blocked for the rest of the render: {}",
                  farm::ShortRenderId(renderId_), worker->name, why);
 }
@@ -137,7 +271,7 @@ Status TileBook::ExpireAtTimeout() {
     const auto now = now_();
     for (int index = 0; index < tileCount(); ++index) {
         Tile& tile = tiles_[size_t(index)];
-        if (tile.stage != Stage::kOut) continue;
+        if (tile.stage != Stage::kOut && tile.stage != Stage::kChecking) continue;
         std::vector<Copy> expired;
         std::erase_if(tile.copies, [&](const Copy& c) {
             const bool late = net::SecondsBetween(c.dealt, now) > rules_.tileTimeoutSeconds;
@@ -163,7 +297,7 @@ void TileBook::ExpireAtDefaultDeadline() {
     const auto now = now_();
     for (int index = 0; index < tileCount(); ++index) {
         Tile& tile = tiles_[size_t(index)];
-        if (tile.stage != Stage::kOut) continue;
+        if (tile.stage != Stage::kOut && tile.stage != Stage::kChecking) continue;
         const double deadline = DefaultDeadlineSeconds(tile);
         std::vector<Copy> expired;
         std::erase_if(tile.copies, [&](const Copy& c) {
@@ -184,7 +318,7 @@ void TileBook::ExpireAtDefaultDeadline() {
             Cancel(index, copy, "past the default deadline");
             if (measured) Strike(copy.peer);
         }
-        if (tile.copies.empty()) Requeue(index);
+        if (tile.copies.empty()) Redeal(index);
     }
 }
 
@@ -195,6 +329,8 @@ double TileBook::DefaultDeadlineSeconds(const Tile& tile) {
 }
 
 void TileBook::Deal() {
+    // Checks first: each holds a result in the coordinator's memory until it comes back.
+    DealChecks();
     std::vector<std::string> skipped;  // nothing in the queue suits them this round
     while (!pending_.empty()) {
         const std::string peer = RichestWorker(skipped);
@@ -347,7 +483,7 @@ void TileBook::DealBackups(std::vector<std::string>& skipped) {
 void TileBook::DealCopy(int index, const std::string& peer, bool backup) {
     Tile& tile = tiles_[size_t(index)];
     WorkerBook& worker = *Find(peer);
-    tile.stage = Stage::kOut;
+    if (tile.stage == Stage::kPending) tile.stage = Stage::kOut;
     tile.attempts += 1;
     tile.copies.push_back({peer, tile.attempts, now_(), backup});
     worker.credits -= 1;
@@ -390,7 +526,7 @@ Status TileBook::RecordFailure(int index, const std::string& peer, const std::st
                              NameOf(peer) + ": " + message);
     }
     // While the other copy still runs, it is the retry.
-    if (tile.copies.empty() && tile.stage == Stage::kOut) Requeue(index);
+    if (tile.copies.empty()) Redeal(index);
     Strike(peer);
     return Status::Ok();
 }
@@ -403,6 +539,39 @@ void TileBook::Strike(const std::string& peer) {
         worker->blocked = true;
         spdlog::warn("farm: render {}: worker {} failed {} tiles; it gets no more",
                      farm::ShortRenderId(renderId_), worker->name, worker->failures);
+    }
+}
+
+void TileBook::DealChecks() {
+    for (auto it = checks_.begin(); it != checks_.end();) {
+        const int index = *it;
+        const std::string claimant = tiles_[size_t(index)].claimedBy;
+        const std::string peer = RichestWorker({claimant});
+        if (!peer.empty()) {
+            DealCopy(index, peer, false);
+        } else if (!AnyUsableWorkerBut(claimant)) {
+            RenderHere(index);  // only the claimant is left: the coordinator checks it
+        } else {
+            ++it;  // another worker will have credit soon
+            continue;
+        }
+        it = checks_.erase(it);
+    }
+}
+
+bool TileBook::AnyUsableWorkerBut(const std::string& peer) const {
+    return std::any_of(workers_.begin(), workers_.end(), [&](const auto& entry) {
+        return entry.first != peer && !entry.second.blocked;
+    });
+}
+
+void TileBook::Redeal(int index) {
+    Tile& tile = tiles_[size_t(index)];
+    if (tile.stage == Stage::kOut) {
+        Requeue(index);
+    } else if (tile.stage == Stage::kChecking && !tile.ownPending &&
+               std::find(checks_.begin(), checks_.end(), index) == checks_.end()) {
+        checks_.push_back(index);
     }
 }
 

@@ -43,6 +43,10 @@ struct TileBookRules {
     double tileTimeoutSeconds = 0;  // 0: the default deadline above
     double defaultDeadlineFloorSeconds = kDefaultDeadlineFloorSeconds;
     double defaultDeadlineMedianMultiple = kDefaultDeadlineMedianMultiple;
+    // Exact verification (verify.h): the fraction of tiles that get a second opinion, chosen
+    // from the seed. 0: none, and the coordinator never renders.
+    double verifyFraction = 0;
+    uint64_t verifySeed = 0;
 };
 
 // What the book asks the broker to send. The book never touches a socket: the broker drains
@@ -51,12 +55,26 @@ struct Order {
     enum class Kind {
         kDeal,    // send TileJob `key` to `peer`
         kCancel,  // send CancelTile `key` to `peer`: that copy is no longer wanted
+        // Render tile `key.tileIndex` in the coordinator itself and hand the result to
+        // Judge(): the check of a held result when no other worker is left, or the third
+        // opinion when two workers disagree. `peer` is empty.
+        kRenderHere,
+        // `peer` lied (verification caught it): the tile's result it sent is worthless; take
+        // it out of the image (and say so in the journal), or drop it where it is held.
+        kDiscard,
     };
     Kind kind;
     std::string peer;
     farm::TileKey key;
 
     bool operator==(const Order&) const = default;
+};
+
+// What the broker does with a result the book accepted.
+enum class Verdict {
+    kIntoImage,  // the tile is done: its pixels go into the image
+    kHold,       // the first result of a tile to verify: held, not in the image, until checked
+    kCompare,    // the check of a held result: compare the bytes and tell Checked()
 };
 
 // The farm's bookkeeping of one render, without sockets: which tile is pending, out (on which
@@ -97,9 +115,30 @@ public:
     // it). A fenced answer to anything else earns nothing, so replaying or inventing answers
     // cannot buy jobs.
     bool Answer(const std::string& peer, const farm::TileKey& key);
-    // The copy's pixels went into the image: the tile is done, the other copy (if any) is
-    // cancelled. Only for a copy Answer() said the book holds.
-    void Accept(const std::string& peer, const farm::TileKey& key);
+    // The copy's result passed ResultCheck. A tile not to verify is done: its pixels go into
+    // the image and the other copy (if any) is cancelled. A tile to verify is held (kHold):
+    // a check copy goes to another worker (a backup copy already out on one is kept as the
+    // check), or to the coordinator when no other worker is left; the check's own result is
+    // kCompare. Only for a copy Answer() said the book holds.
+    Verdict Accept(const std::string& peer, const farm::TileKey& key);
+
+    // --- verification ---
+    // The bytes of the check (kCompare) of tile `tileIndex` against the held result: the same,
+    // and the tile is done (the held result goes into the image); different, and one of the
+    // two workers lied: the coordinator renders the tile (kRenderHere) to tell which.
+    void Checked(int tileIndex, bool same);
+    // True when the book waits for the coordinator's own render of the tile (a kRenderHere
+    // order not yet judged); another own result of it is stale, to be dropped.
+    bool WantsOwnResult(int tileIndex) const;
+    // The coordinator's own render of the tile, compared with the held result and with the
+    // check that disagreed with it (`checkMatches` is ignored when the coordinator was the
+    // check). The tile is done with the coordinator's result, which goes into the image;
+    // every worker whose bytes differ from it lied: it is blocked for the rest of the render,
+    // and every tile whose result it sent is discarded (kDiscard) and rendered again. Only
+    // when WantsOwnResult(tileIndex).
+    void Judge(int tileIndex, bool claimMatches, bool checkMatches);
+    bool Verifies(int tileIndex) const { return verify_[size_t(tileIndex)]; }
+    int OwnRendersPending() const;  // kRenderHere orders not yet judged
     // The copy failed: counted against the tile and the worker. A worker with maxTileAttempts
     // failures is blocked (no more tiles). Errors when the tile has failed maxTileAttempts
     // times: the render cannot finish. Only for a copy Answer() said the book holds.
@@ -149,11 +188,18 @@ public:
         int backupWins = 0;    // tiles whose backup copy finished first
         int tilesTimedOut = 0;
         int resultsRejected = 0;  // results that failed ResultCheck
+        int tilesChecked = 0;     // verified tiles whose second opinion came (--verify)
+        int mismatches = 0;       // second opinions that differed from the held result
+        int ownRenders = 0;       // tiles the coordinator rendered itself (kRenderHere)
+        int tilesDiscarded = 0;   // results of liars taken back out and rendered again
+        std::vector<std::string> liars;  // names of the workers verification caught
     };
     const Counters& counters() const { return counters_; }
 
 private:
-    enum class Stage { kPending, kOut, kDone };
+    // kChecking: a tile to verify whose first result is held; its copies in flight are
+    // checks, dealt to other workers than the claimant's.
+    enum class Stage { kPending, kOut, kChecking, kDone };
     // One copy of a tile dealt to a worker.
     struct Copy {
         std::string peer;
@@ -170,6 +216,11 @@ private:
         std::vector<std::string> failedOn;  // distinct workers that reported it failed
         std::vector<Copy> copies;  // in flight: one, or two while a backup runs
         std::string lastFailedPeer;
+        // The worker whose result is held (kChecking) or in the image (kDone); empty for the
+        // coordinator's own result and for a tile from the journal.
+        std::string claimedBy;
+        std::string checker;     // the worker whose check disagreed, while the coordinator judges
+        bool ownPending = false;  // the coordinator renders it (kRenderHere, not yet judged)
     };
     struct WorkerBook {
         std::string name;
@@ -214,6 +265,16 @@ private:
     // Takes every copy off `worker` and its tiles; a tile left with none is requeued.
     void VoidCopies(const std::string& peer, WorkerBook& worker);
     std::string NameOf(const std::string& peer) const;
+    // Deals the check of each held result to a worker other than its claimant, or to the
+    // coordinator when no other is left.
+    void DealChecks();
+    bool AnyUsableWorkerBut(const std::string& peer) const;
+    // A tile whose last copy in flight is gone: back to the queue, or, for a held result,
+    // its check dealt again.
+    void Redeal(int index);
+    void RenderHere(int index);
+    // `peer` lied: blocked, and every tile it claimed discarded and dealt again.
+    void Distrust(const std::string& peer, const std::string& why);
 
     const uint64_t renderId_;
     const TileBookRules rules_;
@@ -223,6 +284,13 @@ private:
     int done_ = 0;
     std::map<std::string, WorkerBook> workers_;  // by peer
     std::vector<Order> orders_;
+    std::vector<bool> verify_;  // by tile: gets a second opinion
+    std::deque<int> checks_;    // held results whose check is yet to be dealt
+    // Kept past a worker's Leave: a blocked worker stays blocked if it comes back under the
+    // same peer, and a liar is named even after it left.
+    std::map<std::string, std::string> names_;
+    std::vector<std::string> blockedPeers_;
+    std::vector<std::string> liarPeers_;  // caught by verification, each once
     Counters counters_;
     std::vector<double> latencies_;  // deal-to-result seconds of accepted tiles
     double medianLatency_ = 0;

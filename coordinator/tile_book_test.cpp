@@ -8,8 +8,8 @@ namespace rayfarm::coordinator {
 
 // For gtest's messages; found by argument-dependent lookup, so beside Order's namespace.
 void PrintTo(const Order& order, std::ostream* out) {
-    *out << (order.kind == Order::Kind::kDeal ? "deal " : "cancel ") << order.peer << " "
-         << farm::Describe(order.key);
+    const char* kinds[] = {"deal ", "cancel ", "render here ", "discard "};
+    *out << kinds[int(order.kind)] << order.peer << " " << farm::Describe(order.key);
 }
 
 namespace {
@@ -39,6 +39,10 @@ Order DealOf(const std::string& peer, int tile, int attempt) {
 }
 Order CancelOf(const std::string& peer, int tile, int attempt) {
     return Order{Order::Kind::kCancel, peer, Key(tile, attempt)};
+}
+Order RenderHereOf(int tile) { return Order{Order::Kind::kRenderHere, "", Key(tile, 0)}; }
+Order DiscardOf(const std::string& peer, int tile) {
+    return Order{Order::Kind::kDiscard, peer, Key(tile, 0)};
 }
 
 class TileBookTest : public ::testing::Test {
@@ -475,6 +479,246 @@ TEST_F(TileBookTest, TilesMarkedDoneFromAJournalAreNeverDealt) {
     Finish(book, "a", Key(1, 1));
     Finish(book, "a", Key(3, 1));
     EXPECT_TRUE(book.Complete());
+}
+
+}  // namespace
+}  // namespace rayfarm::coordinator
+
+// --- exact verification (--verify) ---
+
+namespace rayfarm::coordinator {
+namespace {
+
+TileBookRules VerifyAll() {
+    TileBookRules rules;
+    rules.verifyFraction = 1;
+    return rules;
+}
+
+TEST_F(TileBookTest, WithoutVerificationEveryResultGoesStraightIntoTheImage) {
+    TileBook book = MakeBook(2);
+    Join(book, "a", 2);
+    book.Deal();
+    book.TakeOrders();
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    EXPECT_EQ(book.Accept("a", Key(0, 1)), Verdict::kIntoImage);
+    EXPECT_FALSE(book.Verifies(0));
+    EXPECT_EQ(book.tilesDone(), 1);
+}
+
+TEST_F(TileBookTest, AVerifiedTileIsHeldUntilAnotherWorkerAgrees) {
+    TileBook book = MakeBook(1, VerifyAll());
+    Join(book, "a", 1);
+    Join(book, "b", 0);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 1)}));
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    EXPECT_EQ(book.Accept("a", Key(0, 1)), Verdict::kHold);
+    EXPECT_EQ(book.tilesDone(), 0) << "held, not in the image";
+    book.Deal();
+    // a has credit again, but a check must be another worker's: it waits for b.
+    EXPECT_TRUE(book.TakeOrders().empty());
+    ASSERT_TRUE(book.Credit("b", 1));
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 0, 2)}));
+    ASSERT_TRUE(book.Answer("b", Key(0, 2)));
+    EXPECT_EQ(book.Accept("b", Key(0, 2)), Verdict::kCompare);
+    book.Checked(0, true);
+    EXPECT_TRUE(book.Complete());
+    EXPECT_EQ(book.counters().tilesChecked, 1);
+    EXPECT_EQ(book.counters().mismatches, 0);
+    EXPECT_EQ(book.counters().ownRenders, 0);
+}
+
+TEST_F(TileBookTest, WithOneWorkerLeftTheCoordinatorChecks) {
+    TileBook book = MakeBook(2, VerifyAll());
+    Join(book, "a", 2);
+    book.Deal();
+    book.TakeOrders();
+    Join(book, "b", 0);  // joins and leaves before it takes anything
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    EXPECT_EQ(book.Accept("a", Key(0, 1)), Verdict::kHold);
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty()) << "b may still take the check";
+    book.Leave("b");
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{RenderHereOf(0)}));
+    EXPECT_TRUE(book.WantsOwnResult(0));
+    EXPECT_FALSE(book.WantsOwnResult(1));
+    book.Judge(0, true, false);
+    EXPECT_FALSE(book.WantsOwnResult(0));
+    EXPECT_EQ(book.tilesDone(), 1);
+    EXPECT_FALSE(book.Blocked("a"));
+    EXPECT_EQ(book.counters().tilesChecked, 1);
+    EXPECT_EQ(book.counters().ownRenders, 1);
+}
+
+TEST_F(TileBookTest, TheCoordinatorsCheckCatchesTheLoneWorkerLying) {
+    TileBook book = MakeBook(2, VerifyAll());
+    Join(book, "a", 2);
+    book.Deal();
+    book.TakeOrders();
+    ASSERT_TRUE(book.Answer("a", Key(0, 1)));
+    book.Accept("a", Key(0, 1));
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{RenderHereOf(0)}));
+    ASSERT_TRUE(book.Answer("a", Key(1, 1)));
+    book.Accept("a", Key(1, 1));  // held too
+    book.Judge(0, false, false);
+    EXPECT_TRUE(book.Blocked("a"));
+    EXPECT_EQ(book.counters().mismatches, 1);
+    EXPECT_EQ(book.counters().liars, (std::vector<std::string>{"name-of-a"}));
+    // Its other held result is worthless: discarded and dealt again (nobody can take it yet).
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DiscardOf("a", 1)}));
+    EXPECT_EQ(book.tilesDone(), 1);
+    EXPECT_EQ(book.counters().tilesDiscarded, 1);
+    Join(book, "b", 1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 1, 2)}));
+}
+
+// Two workers disagree: the coordinator's own render tells which lied. The liar is blocked,
+// every tile it sent (in the image, or held) is discarded and dealt again to honest workers.
+TEST_F(TileBookTest, AMismatchIsJudgedByTheCoordinatorAndTheLiarsTilesAreRenderedAgain) {
+    TileBookRules rules;
+    rules.verifyFraction = 0.5;
+    const int tiles = 8;
+    TileBook book = MakeBook(tiles, rules);
+    int checked = -1, unchecked = -1;
+    for (int i = 0; i < tiles; ++i) (book.Verifies(i) ? checked : unchecked) = i;
+    ASSERT_GE(checked, 0);
+    ASSERT_GE(unchecked, 0);
+    Join(book, "liar", tiles);
+    book.Deal();
+    book.TakeOrders();  // the liar holds every tile
+    for (int i = 0; i < tiles; ++i) {
+        ASSERT_TRUE(book.Answer("liar", Key(i, 1)));
+        EXPECT_EQ(book.Accept("liar", Key(i, 1)),
+                  book.Verifies(i) ? Verdict::kHold : Verdict::kIntoImage);
+    }
+    EXPECT_EQ(book.tilesDone(), tiles / 2);
+    Join(book, "honest", 1);
+    book.Deal();
+    const std::vector<Order> checks = book.TakeOrders();
+    ASSERT_EQ(checks.size(), 1u);
+    const int first = checks[0].key.tileIndex;
+    EXPECT_TRUE(book.Verifies(first));
+    ASSERT_TRUE(book.Answer("honest", checks[0].key));
+    EXPECT_EQ(book.Accept("honest", checks[0].key), Verdict::kCompare);
+    book.Checked(first, false);
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{RenderHereOf(first)}));
+    EXPECT_EQ(book.counters().mismatches, 1);
+    book.Judge(first, false, true);
+    EXPECT_TRUE(book.Blocked("liar"));
+    EXPECT_FALSE(book.Blocked("honest"));
+    // Every other tile the liar sent: the unchecked ones leave the image, the held ones are
+    // dropped; all go back to the queue.
+    std::vector<Order> expected;
+    for (int i = 0; i < tiles; ++i) {
+        if (i != first) expected.push_back(DiscardOf("liar", i));
+    }
+    EXPECT_EQ(book.TakeOrders(), expected);
+    EXPECT_EQ(book.tilesDone(), 1) << "only the coordinator's own";
+    EXPECT_EQ(book.counters().tilesDiscarded, tiles - 1);
+    EXPECT_EQ(book.counters().tilesChecked, 1);
+    // The honest worker renders them all; the verified ones are checked by the coordinator,
+    // the liar being blocked.
+    ASSERT_TRUE(book.Credit("honest", tiles));
+    for (int round = 0; round < 2 * tiles && !book.Complete(); ++round) {
+        book.Deal();
+        for (const Order& order : book.TakeOrders()) {
+            if (order.kind == Order::Kind::kRenderHere) {
+                book.Judge(order.key.tileIndex, true, false);
+                continue;
+            }
+            ASSERT_EQ(order.kind, Order::Kind::kDeal);
+            EXPECT_EQ(order.peer, "honest");
+            ASSERT_TRUE(book.Answer("honest", order.key));
+            book.Accept("honest", order.key);
+        }
+    }
+    EXPECT_TRUE(book.Complete());
+    EXPECT_EQ(book.counters().liars, (std::vector<std::string>{"name-of-liar"}));
+}
+
+TEST_F(TileBookTest, TheCheckerCanLieToo) {
+    TileBook book = MakeBook(2, VerifyAll());
+    Join(book, "a", 1);
+    Join(book, "b", 0);
+    book.Deal();
+    book.TakeOrders();
+    Finish(book, "a", Key(0, 1));  // held
+    ASSERT_TRUE(book.Credit("b", 1));
+    book.Deal();
+    // b takes tile 1 (pending tiles wait for checks: a has its credit back, b checks).
+    const std::vector<Order> orders = book.TakeOrders();
+    ASSERT_EQ(orders.size(), 2u);
+    EXPECT_EQ(orders[0], DealOf("b", 0, 2));
+    EXPECT_EQ(orders[1], DealOf("a", 1, 1));
+    ASSERT_TRUE(book.Answer("b", Key(0, 2)));
+    EXPECT_EQ(book.Accept("b", Key(0, 2)), Verdict::kCompare);
+    book.Checked(0, false);
+    book.TakeOrders();
+    book.Judge(0, true, false);
+    EXPECT_TRUE(book.Blocked("b"));
+    EXPECT_FALSE(book.Blocked("a"));
+    EXPECT_EQ(book.counters().tilesDiscarded, 0) << "b sent nothing that went into the image";
+}
+
+TEST_F(TileBookTest, ABackupCopyOnAnotherWorkerIsTheCheck) {
+    TileBook book = MakeBook(1, VerifyAll());
+    Join(book, "a", 1);
+    Join(book, "b", 1);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 0, 1)}));
+    clock_.Advance(3);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 0, 2)}));  // the backup
+    Finish(book, "a", Key(0, 1));
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty()) << "the backup runs on: no cancel, no new check";
+    ASSERT_TRUE(book.Answer("b", Key(0, 2)));
+    EXPECT_EQ(book.Accept("b", Key(0, 2)), Verdict::kCompare);
+    book.Checked(0, true);
+    EXPECT_TRUE(book.Complete());
+}
+
+TEST_F(TileBookTest, ACheckLostWithItsWorkerIsDealtAgain) {
+    TileBook book = MakeBook(1, VerifyAll());
+    Join(book, "a", 1);
+    Join(book, "b", 0);
+    Join(book, "c", 0);
+    book.Deal();
+    book.TakeOrders();
+    Finish(book, "a", Key(0, 1));
+    ASSERT_TRUE(book.Credit("b", 1));
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("b", 0, 2)}));
+    book.Leave("b");
+    ASSERT_TRUE(book.Credit("c", 1));
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("c", 0, 3)}));
+    EXPECT_EQ(book.counters().tilesRequeued, 0) << "the held result stays held";
+}
+
+TEST_F(TileBookTest, ALiarThatLeftLosesItsTilesAndStaysBlockedIfItComesBack) {
+    TileBook book = MakeBook(2, VerifyAll());
+    Join(book, "liar", 2);
+    book.Deal();
+    book.TakeOrders();
+    Finish(book, "liar", Key(0, 1));
+    Finish(book, "liar", Key(1, 1));
+    book.Leave("liar");
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{RenderHereOf(0), RenderHereOf(1)}));
+    book.Judge(0, false, false);
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DiscardOf("liar", 1)}));
+    EXPECT_FALSE(book.WantsOwnResult(1)) << "its own render of tile 1 is now stale";
+    EXPECT_EQ(book.counters().liars, (std::vector<std::string>{"name-of-liar"}));
+    Join(book, "liar", 2);
+    EXPECT_TRUE(book.Blocked("liar"));
+    book.Deal();
+    EXPECT_TRUE(book.TakeOrders().empty());
 }
 
 }  // namespace
