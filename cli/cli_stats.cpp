@@ -10,6 +10,23 @@ double MraysPerSecond(const RenderReport& r) {
     return r.seconds > 0 ? double(r.rays.total()) / r.seconds * 1e-6 : 0.0;
 }
 
+// "verify: 16 tiles checked, 1 mismatch, worker w2 blocked, 9 tiles re-rendered; the
+// coordinator rendered 3 tiles itself".
+std::string VerifyLine(const nlohmann::json& verify) {
+    const int mismatches = verify.value("mismatches", 0);
+    std::string text = "verify: " + std::to_string(verify.value("tiles_checked", 0)) +
+                       " tiles checked, " + std::to_string(mismatches) +
+                       (mismatches == 1 ? " mismatch" : " mismatches");
+    for (const nlohmann::json& name : verify["blocked"]) {
+        text += ", worker " + name.get<std::string>() + " blocked";
+    }
+    text += ", " + std::to_string(verify.value("tiles_rerendered", 0)) + " tiles re-rendered";
+    if (const int own = verify.value("coordinator_renders", 0); own > 0) {
+        text += "; the coordinator rendered " + std::to_string(own) + " tiles itself";
+    }
+    return text + "\n";
+}
+
 }  // namespace
 
 nlohmann::json ToJson(const RenderReport& r) {
@@ -93,6 +110,7 @@ std::string FormatSummary(const RenderReport& r) {
                       reused, r.tiles);
         out << line;
     }
+    if (r.farm.contains("verify")) out << VerifyLine(r.farm["verify"]);
     for (const nlohmann::json& w : r.farm["workers"]) {
         std::snprintf(line, sizeof line, "  worker %s on %s: %d tiles, %.2f Mrays, %.2f s busy (%s)\n",
                       w.value("id", "?").c_str(), w.value("host", "?").c_str(), w.value("tiles", 0),

@@ -50,6 +50,7 @@ struct RenderFlags {
     std::string preview;
     std::string journal;  // default: beside the output
     bool resume = false;
+    double verify = 0;
     int testWorkerDelayMs = 0;  // tests: makes local workers slow enough to be interrupted
     uint64_t testMemoryAvailableMb = 0;  // tests: this machine's MemAvailable instead of /proc's
 };
@@ -115,6 +116,7 @@ nlohmann::json FarmJson(const coordinator::FarmOutput& out) {
     farm["backup_wins"] = out.backupWins;
     farm["tiles_timed_out"] = out.tilesTimedOut;
     farm["tiles_reused"] = out.tilesReused;
+    farm["results_rejected"] = out.resultsRejected;
     farm["busy_seconds"] = out.busySeconds;
     farm["warnings"] = out.warnings;
     farm["workers"] = nlohmann::json::array();
@@ -128,6 +130,15 @@ nlohmann::json FarmJson(const coordinator::FarmOutput& out) {
                                    {"busy_seconds", w.busySeconds}});
     }
     return farm;
+}
+
+// What --verify found (FarmOutput's verification counters).
+nlohmann::json VerifyJson(const coordinator::FarmOutput& out) {
+    return {{"tiles_checked", out.tilesChecked},
+            {"mismatches", out.verifyMismatches},
+            {"coordinator_renders", out.ownRenders},
+            {"tiles_rerendered", out.tilesDiscarded},
+            {"blocked", out.liars}};
 }
 
 // A render in this process: the world is loaded once (LoadWorld) and rendered on every core.
@@ -195,6 +206,7 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
     options.progressBar = !flags.quiet;
     options.journalPath = journalPath;
     options.resume = flags.resume;
+    options.verifyFraction = flags.verify;
     if (flags.testWorkerDelayMs > 0) {
         options.localWorkerArgs.push_back("--test-tile-delay-ms=" +
                                           std::to_string(flags.testWorkerDelayMs));
@@ -216,6 +228,7 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
     report.threads = 0;
     for (const coordinator::WorkerStats& w : out->workers) report.threads += w.threads;
     report.farm = FarmJson(*out);
+    if (flags.verify > 0) report.farm["verify"] = VerifyJson(*out);
     return 0;
 }
 
@@ -242,9 +255,9 @@ int RunRender(const RenderFlags& flags) {
     const bool onFarm = flags.workers.has_value() || !flags.listen.empty();
     const std::string journalPath =
         flags.journal.empty() ? coordinator::DefaultJournalPath(flags.output) : flags.journal;
-    if ((flags.resume || !flags.journal.empty()) && !onFarm) {
-        std::fprintf(stderr, "rayfarm: error: --resume and --journal are for farm renders "
-                             "(--workers or --listen)\n");
+    if ((flags.resume || !flags.journal.empty() || flags.verify > 0) && !onFarm) {
+        std::fprintf(stderr, "rayfarm: error: --resume, --journal and --verify are for farm "
+                             "renders (--workers or --listen)\n");
         return kExitUsage;
     }
     if (!flags.preview.empty() && !onFarm) {
@@ -340,6 +353,12 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode) {
     cmd->add_flag("--resume", flags->resume,
                   "farm renders: continue an interrupted render from its journal (the same "
                   "command plus --resume); refused if the scene or settings changed");
+    cmd->add_option("--verify", flags->verify,
+                    "farm renders: render this fraction of the tiles (chosen from the seed) a "
+                    "second time on another worker and compare the bytes; a worker caught "
+                    "lying is blocked and its tiles rendered again")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--test-worker-delay-ms", flags->testWorkerDelayMs)->group("");
     cmd->add_option("--test-memory-available-mb", flags->testMemoryAvailableMb)->group("");
     cmd->callback([flags, &exitCode] { exitCode = RunRender(*flags); });

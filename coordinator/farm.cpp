@@ -43,13 +43,15 @@ uint64_t NewRenderId() {
            uint64_t(net::Clock::now().time_since_epoch().count());
 }
 
-TileBookRules RulesOf(const FarmOptions& options) {
+TileBookRules RulesOf(const FarmOptions& options, const render::RenderSettings& settings) {
     TileBookRules rules;
     rules.maxTileAttempts = options.maxTileAttempts;
     rules.speculate = options.speculate;
     rules.speculateAfterSeconds = options.speculateAfterSeconds;
     rules.speculateMedianMultiple = options.speculateMedianMultiple;
     rules.tileTimeoutSeconds = options.tileTimeoutSeconds;
+    rules.verifyFraction = options.verifyFraction;
+    rules.verifySeed = settings.seed;
     return rules;
 }
 
@@ -64,8 +66,10 @@ Coordinator::Coordinator(const farm::SceneBundle& bundle, const render::RenderSe
       layout_(settings.width, settings.height, settings.tileSize, filter_),
       assembler_(layout_, filter_),
       renderId_(NewRenderId()),
-      book_(renderId_, layout_.tileCount(), RulesOf(options), [] { return net::Clock::now(); }),
+      book_(renderId_, layout_.tileCount(), RulesOf(options, settings),
+            [] { return net::Clock::now(); }),
       router_(context_, zmq::socket_type::router),
+      ownRenderer_(bundle, settings),
       progress_(options.progressBar, stderr) {}
 
 Status Coordinator::Start() {
@@ -139,9 +143,9 @@ Status Coordinator::OpenJournal() {
     return Status::Ok();
 }
 
-void Coordinator::Journal(const proto::TileResult& accepted) {
+void Coordinator::Journal(const std::string& record) {
     if (!journal_) return;
-    if (Status s = journal_->Append(accepted.SerializeAsString()); !s.ok()) {
+    if (Status s = journal_->Append(record); !s.ok()) {
         // The image does not need the journal; only a resume after a crash would.
         const std::string warning = s.message() + "; the render goes on without a journal";
         spdlog::warn("farm: render {}: {}", Short(), warning);
@@ -220,6 +224,7 @@ Expected<FarmOutput> Coordinator::Run() {
         return status;
     }
     Report(true);
+    LogVerification();
     return Output();
 }
 
@@ -251,6 +256,11 @@ FarmOutput Coordinator::Output() {
     out.backupWins = c.backupWins;
     out.tilesTimedOut = c.tilesTimedOut;
     out.resultsRejected = c.resultsRejected;
+    out.tilesChecked = c.tilesChecked;
+    out.verifyMismatches = c.mismatches;
+    out.ownRenders = c.ownRenders;
+    out.tilesDiscarded = c.tilesDiscarded;
+    out.liars = c.liars;
     out.tilesReused = tilesReused_;
     out.warnings = warnings_;
     spdlog::info(
@@ -276,6 +286,7 @@ Status Coordinator::Loop() {
             HandleMessage(incoming);
             if (fatal_) return *fatal_;
         }
+        RAYFARM_RETURN_IF_ERROR(CollectOwnResults());
         const auto now = net::Clock::now();
         CheckLocalProcesses();
         CheckLiveness(now);
@@ -316,6 +327,14 @@ void Coordinator::Dispatch() {
 
 void Coordinator::SendOrders() {
     for (const Order& order : book_.TakeOrders()) {
+        if (order.kind == Order::Kind::kRenderHere) {
+            ownRenderer_.Request(order.key.tileIndex);
+            continue;
+        }
+        if (order.kind == Order::Kind::kDiscard) {
+            Discard(order);
+            continue;
+        }
         proto::Envelope envelope;
         if (order.kind == Order::Kind::kDeal) {
             proto::TileJob* job = envelope.mutable_tile_job();
@@ -370,7 +389,8 @@ void Coordinator::CheckLocalProcesses() {
 }
 
 Status Coordinator::CheckTimeout(net::Clock::time_point now) {
-    if (book_.UsableWorkers() > 0) {
+    // The coordinator's own renders (verification) are progress too.
+    if (book_.UsableWorkers() > 0 || book_.OwnRendersPending() > 0) {
         lastUsable_ = now;
         return Status::Ok();
     }
@@ -458,6 +478,10 @@ Expected<FarmOutput> RenderOnFarm(const farm::SceneBundle& bundle,
     if (settings.width < 1 || settings.height < 1 || settings.tileSize < 1 ||
         settings.samplesPerAxis < 1) {
         return Status::Error("farm: render settings " + settings.Describe() + " are invalid");
+    }
+    if (!(options.verifyFraction >= 0 && options.verifyFraction <= 1)) {
+        return Status::Error("farm: the fraction of tiles to verify must be in [0, 1], not " +
+                             std::to_string(options.verifyFraction));
     }
     Coordinator coordinator(bundle, settings, options);
     return coordinator.Run();

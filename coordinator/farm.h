@@ -103,6 +103,13 @@ struct FarmOptions {
     // before its tail.
     bool resume = false;
 
+    // Exact verification (verify.h): this fraction of the tiles, chosen from the seed, is
+    // rendered a second time on another worker than the one whose result came first (or in
+    // the coordinator when no other is left), and the bytes compared. A mismatch is judged by
+    // the coordinator's own render of the tile; the worker that lied is blocked and every tile
+    // it sent is discarded and rendered again. 0: none, and this process builds no world.
+    double verifyFraction = 0;
+
     std::string previewPath;  // rewritten every few seconds when set (pending grey)
     double previewSeconds = 2;
     bool progressBar = true;  // on stderr: a bar on a tty, plain lines otherwise
@@ -130,6 +137,14 @@ struct FarmOutput {
     int tilesTimedOut = 0;              // copies given up at FarmOptions::tileTimeoutSeconds
     int resultsRejected = 0;            // forged or broken results; each blocked its worker
     int tilesReused = 0;                // tiles taken from the journal (FarmOptions::resume)
+    // FarmOptions::verifyFraction: tiles whose second opinion came, second opinions that
+    // differed, tiles the coordinator rendered itself, liars' results discarded and rendered
+    // again, and the names of the liars (each blocked).
+    int tilesChecked = 0;
+    int verifyMismatches = 0;
+    int ownRenders = 0;
+    int tilesDiscarded = 0;
+    std::vector<std::string> liars;
     double busySeconds = 0;             // sum over workers: rendering thread-seconds
     std::vector<std::string> warnings;  // e.g. a worker of another build
 };

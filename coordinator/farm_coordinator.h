@@ -20,6 +20,7 @@
 #include "coordinator/farm_processes.h"
 #include "coordinator/farm_progress.h"
 #include "coordinator/journal.h"
+#include "coordinator/own_renderer.h"
 #include "coordinator/tile_book.h"
 
 // The broker behind RenderOnFarm, shared by farm.cpp (start, loop, timers, output) and
@@ -69,7 +70,7 @@ private:
     Status BindAndStartLocalWorkers();
     // Creates the journal, or with --resume replays it into the image and the book.
     Status OpenJournal();
-    void Journal(const proto::TileResult& accepted);
+    void Journal(const std::string& record);
     Status Stopped(int signal);
     Status Loop();
     // Answering messages (farm_messages.cpp).
@@ -90,6 +91,14 @@ private:
     void CheckLocalProcesses();
     Status CheckTimeout(net::Clock::time_point now);
     std::string NoWorkerMessage() const;
+    // Verification (farm_verify.cpp): what the book's verdict on an accepted result means for
+    // the image, the coordinator's own renders, and a liar's tiles taken back out.
+    void TakeResult(Verdict verdict, const farm::TileKey& key, render::TileResult result,
+                    const proto::TileResult& message);
+    void IntoImage(const render::TileResult& result, const proto::TileResult& message);
+    Status CollectOwnResults();
+    void Discard(const Order& order);
+    void LogVerification() const;
     void ReleaseAll();
     void Report(bool final);
     FarmProgress Progress() const;
@@ -141,6 +150,16 @@ private:
     std::optional<Status> fatal_;
     std::optional<JournalWriter> journal_;  // none without a journal path, or after an error
     int tilesReused_ = 0;
+
+    // Verification: results held until a second opinion agrees, by tile (TileBook kHold),
+    // with the check that disagreed while the coordinator renders the tile itself.
+    struct HeldResult {
+        farm::TileKey key;
+        render::TileResult claim;
+        std::optional<render::TileResult> check;
+    };
+    std::map<int, HeldResult> held_;
+    OwnRenderer ownRenderer_;
 
     ProgressPrinter progress_;
     util::Stopwatch sinceProgress_;

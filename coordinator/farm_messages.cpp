@@ -178,7 +178,7 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
     }
     Expected<render::TileResult> result = farm::FromProto(message);
     Status status = result.ok() ? resultCheck_->Check(*result, key.tileIndex) : result.status();
-    if (status.ok()) status = assembler_.Add(*result);
+    if (status.ok()) status = assembler_.CheckShape(*result);
     if (!status.ok()) {
         // Forged or broken: the tile is fine, the peer is not. Nothing of it reaches the image.
         spdlog::warn("farm: render {}: worker {}: result for tile {} attempt {} rejected: {}",
@@ -187,11 +187,11 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
         book_.Reject(worker.peer, key, farm::PeerText(status.message()));
         return Status::Ok();
     }
-    book_.Accept(worker.peer, key);
-    Journal(message);
-    worker.stats.tiles += 1;
+    const Verdict verdict = book_.Accept(worker.peer, key);
+    if (verdict != Verdict::kCompare) worker.stats.tiles += 1;  // a check is no tile of its own
     worker.stats.rays += result->rays;
     worker.stats.busySeconds += result->seconds;
+    TakeResult(verdict, key, std::move(*result), message);
     spdlog::trace("farm: render {}: worker {}: tile {} attempt {} done", Short(), worker.stats.id,
                   key.tileIndex, key.attempt);
     return Status::Ok();

@@ -120,6 +120,30 @@ TEST_F(Cli, FarmRenderCountsTheSceneAndMatchesThisProcess) {
     EXPECT_NE(same.out.find("identical"), std::string::npos);
 }
 
+// --verify on the farm: the summary and the stats say what was checked; the image is the same.
+TEST_F(Cli, FarmRenderWithVerifySaysWhatItChecked) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    CommandResult farm = Rayfarm("render " + scene + " -o " + Path("farm.exr") +
+                                 " --tile 8 --workers 2 --verify 0.5 --stats " + Path("farm.json"));
+    ASSERT_EQ(farm.exitCode, 0) << farm.err;
+    // 4x3 tiles of 8 px, half of them checked.
+    EXPECT_NE(farm.out.find("verify: 6 tiles checked, 0 mismatches, 0 tiles re-rendered"),
+              std::string::npos)
+        << farm.out;
+    const nlohmann::json stats = nlohmann::json::parse(Slurp(Path("farm.json")));
+    EXPECT_EQ(stats["farm"]["verify"]["tiles_checked"], 6);
+    EXPECT_EQ(stats["farm"]["verify"]["blocked"].size(), 0u);
+    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("here.exr") + " -q").exitCode, 0);
+    EXPECT_EQ(Rayfarm("compare " + Path("farm.exr") + " " + Path("here.exr")).exitCode, 0);
+    // Out of range, or without a farm to verify: errors.
+    EXPECT_NE(Rayfarm("render " + scene + " -o " + Path("a.exr") + " --workers 1 --verify 1.5")
+                  .exitCode,
+              0);
+    CommandResult here = Rayfarm("render " + scene + " -o " + Path("a.exr") + " --verify 0.5");
+    EXPECT_EQ(here.exitCode, 2);
+    EXPECT_NE(here.err.find("--verify"), std::string::npos) << here.err;
+}
+
 TEST_F(Cli, FlagsOverrideTheScene) {
     const std::string scene = Write("small.sdl", kSmallScene);
     ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("a.exr") + " --width 20 --height 10 -q")
