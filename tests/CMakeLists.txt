@@ -51,6 +51,7 @@ set_tests_properties(layering_check_fails_on_a_forbidden_include PROPERTIES
 file(GLOB security_test_sources CONFIGURE_DEPENDS security/*_test.cpp)
 if(security_test_sources)
     rayfarm_add_test(security_test SOURCES ${security_test_sources} farm_test_util.cpp
+                     security/forger.cpp
                      LIBS rayfarm::coordinator rayfarm::worker rayfarm::render rayfarm::scene cppzmq
                      LABELS "security")
     add_dependencies(security_test rayfarm-worker)
