@@ -204,8 +204,12 @@ esac
 # ---- keys, when the programs know them
 coordinator_security=()
 declare -A worker_security
-if "$rayfarm" render --help 2>&1 | grep -q -- '--authorized-workers' &&
-    "$worker_bin" --help 2>&1 | grep -q -- '--coordinator-key'; then
+# The help texts are read whole first: `grep -q` stops at its match, and under pipefail the
+# writer's SIGPIPE would otherwise read as "no CURVE flags" once a help text outgrows a pipe.
+render_help=$("$rayfarm" render --help 2>&1 || true)
+worker_help=$("$worker_bin" --help 2>&1 || true)
+if grep -q -- '--authorized-workers' <<< "$render_help" &&
+    grep -q -- '--coordinator-key' <<< "$worker_help"; then
     mkdir "$work/keys" "$work/authorized"
     # "stranger" is a key the coordinator does not list.
     for name in coordinator w1 w2 stranger; do
