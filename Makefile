@@ -59,6 +59,14 @@ tsan: deps
 	    second_deadlock_stack=1"; \
 	for t in $(TSAN_TESTS); do echo "== $$t"; $(TSAN_BUILD)/tests/$$t || exit 1; done
 
+# clang-tidy over every non-test source of ours, with the checks of .clang-tidy; fails on a
+# warning. Slow (minutes on 2 cores), so not part of make test.
+.PHONY: tidy
+tidy: configure
+	cmake --build $(BUILD) -j $(JOBS) --target rayfarm_proto
+	git ls-files '*.cpp' | grep -v '_test\.cpp$$' | grep -v '^tests/' | \
+	    xargs run-clang-tidy-14 -quiet -p $(BUILD) -j $(JOBS)
+
 # The speed-accuracy trade (docs/trade.md): the showcase, then one scene per feature. Writes
 # out/trade/<scene>.csv and .png; the references are cached there. Exit 3 (no setting reaches
 # the target PSNR) is a finding, not a failure.

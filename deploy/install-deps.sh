@@ -21,6 +21,7 @@ packages=(
     nlohmann-json3-dev                     # --stats JSON
     gnuplot-nox                            # trade plots
     clang-14 libclang-rt-14-dev            # make fuzz, make tsan: libFuzzer, ASan, UBSan, TSan
+    clang-format-14 clang-tidy-14          # the format check (a test) and make tidy
     llvm-14                                # llvm-symbolizer: sanitizer reports name the lines
 )
 

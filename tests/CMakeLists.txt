@@ -81,3 +81,7 @@ foreach(scenario plain netem slow_link cut_link stuck_worker)
     set_tests_properties(netns_${scenario} PROPERTIES LABELS "chaos;netns" SKIP_RETURN_CODE 77
                          TIMEOUT 120 RESOURCE_LOCK netns)
 endforeach()
+
+# Every C++ source formatted as .clang-format says (cmake/check_format.sh --fix formats them).
+add_test(NAME sources_are_formatted COMMAND bash ${CMAKE_SOURCE_DIR}/cmake/check_format.sh)
+set_tests_properties(sources_are_formatted PROPERTIES LABELS "lint")
