@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "common/util/check.h"
 #include <time.h>
+#include "common/util/check.h"
 
 namespace rayfarm::bench {
 namespace {
@@ -105,8 +105,7 @@ void ToEmbree(const Ray& ray, RTCRay& r) {
 
 }  // namespace
 
-void EmbreeTracer::Intersect(const Ray* rays, size_t begin, size_t end,
-                             RayResult* results) const {
+void EmbreeTracer::Intersect(const Ray* rays, size_t begin, size_t end, RayResult* results) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     for (size_t i = begin; i < end; ++i) {

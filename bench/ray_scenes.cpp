@@ -8,8 +8,8 @@
 #include <utility>
 
 #include "common/geometry/bounds.h"
-#include "common/geometry/frame.h"
 #include "common/geometry/constants.h"
+#include "common/geometry/frame.h"
 #include "common/render/decision.h"
 #include "common/render/ray_offset.h"
 #include "common/util/rng.h"
@@ -67,14 +67,14 @@ Expected<BenchScene> LoadBunny(const std::string& path) {
 BenchScene DisplacedIcosphere(int levels) {
     // The icosahedron's 12 vertices are the cyclic permutations of (0, +-1, +-phi).
     const double phi = (1.0 + std::sqrt(5.0)) / 2.0;
-    std::vector<Vec3d> points = {{-1, phi, 0}, {1, phi, 0},  {-1, -phi, 0}, {1, -phi, 0},
-                                 {0, -1, phi}, {0, 1, phi},  {0, -1, -phi}, {0, 1, -phi},
-                                 {phi, 0, -1}, {phi, 0, 1},  {-phi, 0, -1}, {-phi, 0, 1}};
+    std::vector<Vec3d> points = {{-1, phi, 0}, {1, phi, 0}, {-1, -phi, 0}, {1, -phi, 0},
+                                 {0, -1, phi}, {0, 1, phi}, {0, -1, -phi}, {0, 1, -phi},
+                                 {phi, 0, -1}, {phi, 0, 1}, {-phi, 0, -1}, {-phi, 0, 1}};
     for (Vec3d& p : points) p = glm::normalize(p);
-    std::vector<uint32_t> faces = {0, 11, 5, 0, 5,  1,  0, 1, 7, 0, 7,  10, 0, 10, 11,
-                                   1, 5,  9, 5, 11, 4,  11, 10, 2, 10, 7, 6, 7, 1, 8,
-                                   3, 9,  4, 3, 4,  2,  3, 2, 6, 3, 6,  8,  3, 8,  9,
-                                   4, 9,  5, 2, 4,  11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+    std::vector<uint32_t> faces = {0, 11, 5, 0, 5,  1,  0,  1,  7,  0,  7, 10, 0, 10, 11,
+                                   1, 5,  9, 5, 11, 4,  11, 10, 2,  10, 7, 6,  7, 1,  8,
+                                   3, 9,  4, 3, 4,  2,  3,  2,  6,  3,  6, 8,  3, 8,  9,
+                                   4, 9,  5, 2, 4,  11, 6,  2,  10, 8,  6, 7,  9, 8,  1};
     for (int level = 0; level < levels; ++level) {
         std::unordered_map<uint64_t, uint32_t> midpoints;
         midpoints.reserve(faces.size() * 3 / 2);
@@ -152,8 +152,8 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
                 const float py = float(y) + (float(s / n) + jitter.v) / float(n);
                 const float sx = (2 * px / float(options.width) - 1) * tanHalf * aspect;
                 const float sy = (1 - 2 * py / float(options.height)) * tanHalf;
-                sets.primary.push_back({scene.eye, glm::normalize(forward + sx * right + sy * up),
-                                        kInfinity});
+                sets.primary.push_back(
+                    {scene.eye, glm::normalize(forward + sx * right + sy * up), kInfinity});
             }
         }
     }
@@ -169,7 +169,8 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
         const uint32_t samples = uint32_t(n * n);
         const util::SampleKey key{options.seed, uint32_t(i / samples % options.width),
                                   uint32_t(i / samples / options.width), uint32_t(i % samples)};
-        const util::Uniform2 u = util::ToUniform2(util::HashKey(key, uint64_t(render::Decision::kBenchDiffuse), 0));
+        const util::Uniform2 u =
+            util::ToUniform2(util::HashKey(key, uint64_t(render::Decision::kBenchDiffuse), 0));
         // Cosine-distributed: a uniform point on the unit disk lifted to the hemisphere
         // (Malley's method).
         const float r = std::sqrt(u.u);
@@ -181,7 +182,8 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
             {render::OffsetRayOrigin(hit.position, n0, diffuse), diffuse, kInfinity});
 
         // A uniform point on the light sphere: z uniform in [-1, 1] (Archimedes).
-        const util::Uniform2 l = util::ToUniform2(util::HashKey(key, uint64_t(render::Decision::kBenchLightPoint), 0));
+        const util::Uniform2 l =
+            util::ToUniform2(util::HashKey(key, uint64_t(render::Decision::kBenchLightPoint), 0));
         const float z = 1 - 2 * l.u;
         const float ring = std::sqrt(std::max(0.0f, 1 - z * z));
         const float lightAngle = kTwoPi * l.v;

@@ -141,17 +141,15 @@ Checksum Sum(const std::vector<uint8_t>& occluded) {
     for (size_t i = 0; i < a.size(); ++i) {
         if (a[i].Hit() != b[i].Hit()) {
             ++count;
-        } else if (a[i].Hit() &&
-                   (a[i].primitive != b[i].primitive ||
-                    std::abs(a[i].t - b[i].t) > 1e-4f * std::max(a[i].t, b[i].t))) {
+        } else if (a[i].Hit() && (a[i].primitive != b[i].primitive ||
+                                  std::abs(a[i].t - b[i].t) > 1e-4f * std::max(a[i].t, b[i].t))) {
             ++count;
         }
     }
     return count;
 }
 
-[[maybe_unused]] size_t Mismatches(const std::vector<uint8_t>& a,
-                                   const std::vector<uint8_t>& b) {
+[[maybe_unused]] size_t Mismatches(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
     size_t count = 0;
     for (size_t i = 0; i < a.size(); ++i) count += a[i] != b[i];
     return count;
@@ -421,8 +419,8 @@ int Run(int argc, char** argv) {
                 options.rays.samplesPerSide, options.reps);
     std::printf("rayfarm: %d-wide BVH, %s node test (RAYFARM_SIMD=sse forces SSE)\n",
                 render::kBvhWidth, render::TraversalSimdName(render::DefaultTraversalSimd()));
-    std::printf("timing: %s\n", gWallClock ? "wall clock"
-                                            : "1 thread: thread CPU time; 2 threads: wall clock");
+    std::printf("timing: %s\n",
+                gWallClock ? "wall clock" : "1 thread: thread CPU time; 2 threads: wall clock");
     if (RAYFARM_HAVE_EMBREE && options.embree) {
         std::printf("Embree: rtcNewDevice(\"%s\"), medium quality\n", options.embreeConfig.c_str());
     } else {
@@ -453,9 +451,10 @@ int Run(int argc, char** argv) {
         RunScene(scene, options, summary);
     }
     if (!summary.ratios1.empty()) {
-        std::printf("\nrayfarm/Embree on 1 thread: geometric mean %.2f (goal >= 0.8), worst %.2f "
-                    "(%s; goal >= 0.6)\n",
-                    GeometricMean(summary.ratios1), summary.worst1, summary.worstCell.c_str());
+        std::printf(
+            "\nrayfarm/Embree on 1 thread: geometric mean %.2f (goal >= 0.8), worst %.2f "
+            "(%s; goal >= 0.6)\n",
+            GeometricMean(summary.ratios1), summary.worst1, summary.worstCell.c_str());
     }
     return 0;
 }

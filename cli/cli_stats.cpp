@@ -60,9 +60,9 @@ nlohmann::json ToJson(const RenderReport& r) {
     }
     if (r.sceneCounts) {
         const scene::SceneCounts& c = *r.sceneCounts;
-        j["scene_counts"] = {{"spheres", c.spheres},     {"triangles", c.triangles},
-                             {"cones", c.cones},         {"planes", c.planes},
-                             {"lights", c.lights},       {"materials", c.materials},
+        j["scene_counts"] = {{"spheres", c.spheres},  {"triangles", c.triangles},
+                             {"cones", c.cones},      {"planes", c.planes},
+                             {"lights", c.lights},    {"materials", c.materials},
                              {"textures", c.textures}};
     }
     if (!r.farm.is_null()) j["farm"] = r.farm;
@@ -106,13 +106,14 @@ std::string FormatSummary(const RenderReport& r) {
                   r.farm.value("tiles_requeued", 0), r.farm.value("backup_copies", 0));
     out << line;
     if (const int reused = r.farm.value("tiles_reused", 0); reused > 0) {
-        std::snprintf(line, sizeof line, "farm: %d of %d tiles reused from the journal (--resume)\n",
-                      reused, r.tiles);
+        std::snprintf(line, sizeof line,
+                      "farm: %d of %d tiles reused from the journal (--resume)\n", reused, r.tiles);
         out << line;
     }
     if (r.farm.contains("verify")) out << VerifyLine(r.farm["verify"]);
     for (const nlohmann::json& w : r.farm["workers"]) {
-        std::snprintf(line, sizeof line, "  worker %s on %s: %d tiles, %.2f Mrays, %.2f s busy (%s)\n",
+        std::snprintf(line, sizeof line,
+                      "  worker %s on %s: %d tiles, %.2f Mrays, %.2f s busy (%s)\n",
                       w.value("id", "?").c_str(), w.value("host", "?").c_str(), w.value("tiles", 0),
                       double(w.value("rays", uint64_t(0))) * 1e-6, w.value("busy_seconds", 0.0),
                       w.value("state", "?").c_str());

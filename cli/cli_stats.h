@@ -19,14 +19,14 @@ struct RenderReport {
     render::RenderSettings settings;
     int threads = 0;
     int tiles = 0;
-    double seconds = 0;        // rendering only
-    double setupSeconds = 0;   // parsing, and here textures and BVH too
+    double seconds = 0;       // rendering only
+    double setupSeconds = 0;  // parsing, and here textures and BVH too
     render::RayCounts rays;
     // A render in this process: the world it built. A farm render builds no world here (the
     // workers do): it counts the scene it parsed instead.
     std::optional<render::GeometryStats> geometry;
     std::optional<scene::SceneCounts> sceneCounts;
-    nlohmann::json farm;       // null for a single-process render
+    nlohmann::json farm;  // null for a single-process render
 };
 
 nlohmann::json ToJson(const RenderReport& report);

@@ -2,9 +2,9 @@
 #include <cstdio>
 #include <memory>
 
-#include "common/image/compare.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "common/image/compare.h"
 
 namespace rayfarm::cli {
 namespace {
@@ -23,10 +23,10 @@ int RunCompare(const CompareFlags& flags) {
     std::printf("rmse %.9g\npsnr %s dB\nmax-abs-difference %.9g\ndiffering-pixels %zu of %zu\n",
                 c->rmse, std::isinf(c->psnr) ? "inf" : std::to_string(c->psnr).c_str(),
                 c->maxAbsDifference, c->differingPixels, c->pixels);
-    const bool same = flags.tolerance > 0 ? c->maxAbsDifference <= flags.tolerance
-                                          : c->differingPixels == 0;
-    std::printf("%s\n", same ? (c->differingPixels == 0 ? "identical" : "within tolerance")
-                             : "different");
+    const bool same =
+        flags.tolerance > 0 ? c->maxAbsDifference <= flags.tolerance : c->differingPixels == 0;
+    std::printf("%s\n",
+                same ? (c->differingPixels == 0 ? "identical" : "within tolerance") : "different");
     return same ? kExitDone : kExitAnswerNo;
 }
 
@@ -35,8 +35,9 @@ int RunCompare(const CompareFlags& flags) {
 void RegisterCompareCommand(CLI::App& app, int& exitCode) {
     auto flags = std::make_shared<CompareFlags>();
     CLI::App* cmd = app.add_subcommand(
-        "compare", "Compare two images: RMSE, PSNR, max difference, differing pixels; exit 0 iff "
-                   "identical (or within --tolerance), 1 otherwise, 3 when one cannot be read");
+        "compare",
+        "Compare two images: RMSE, PSNR, max difference, differing pixels; exit 0 iff "
+        "identical (or within --tolerance), 1 otherwise, 3 when one cannot be read");
     cmd->add_option("a", flags->a, "first image")->required();
     cmd->add_option("b", flags->b, "second image")->required();
     cmd->add_option("--tolerance", flags->tolerance,

@@ -6,10 +6,10 @@
 #include <memory>
 #include <string>
 
-#include "common/scene/load_scene.h"
-#include "common/scene/sdl_writer.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "common/scene/load_scene.h"
+#include "common/scene/sdl_writer.h"
 
 namespace rayfarm::cli {
 namespace {
@@ -82,7 +82,9 @@ int RunConvert(const ConvertFlags& flags) {
 void RegisterConvertCommand(CLI::App& app, int& exitCode) {
     auto flags = std::make_shared<ConvertFlags>();
     CLI::App* cmd = app.add_subcommand("convert", "Convert a scene (e.g. NFF) to editable SDL");
-    cmd->add_option("input", flags->input, "scene file (.nff or .sdl)")->required()->check(CLI::ExistingFile);
+    cmd->add_option("input", flags->input, "scene file (.nff or .sdl)")
+        ->required()
+        ->check(CLI::ExistingFile);
     cmd->add_option("-o,--output", flags->output, "SDL file to write")->required();
     cmd->add_option("--format", flags->format, "input format: sdl or nff (default: by extension)")
         ->check(CLI::IsMember({"sdl", "nff"}));

@@ -7,9 +7,7 @@ namespace {
 
 constexpr const char* kExample = "e.g. tcp://*:5555, or ipc://PATH for this machine only";
 
-bool StartsWith(const std::string& text, const char* prefix) {
-    return text.rfind(prefix, 0) == 0;
-}
+bool StartsWith(const std::string& text, const char* prefix) { return text.rfind(prefix, 0) == 0; }
 
 }  // namespace
 

@@ -5,10 +5,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "common/util/log.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/typo_hints.h"
+#include "common/util/log.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"rayfarm: a stochastic ray tracer and the render farm that runs it"};

@@ -56,7 +56,8 @@ std::string MemoryRefusal(const MemoryEstimate& estimate, uint64_t available) {
     if (estimate.total() <= available) return "";
     return "this render needs about " + FormatBytes(estimate.total()) + " (the frame " +
            FormatBytes(estimate.frameBytes) + ", " + std::to_string(estimate.threads) +
-           (estimate.threads == 1 ? " thread" : " threads") + " x " + FormatBytes(estimate.perThreadBytes) + " of tile samples) but " +
+           (estimate.threads == 1 ? " thread" : " threads") + " x " +
+           FormatBytes(estimate.perThreadBytes) + " of tile samples) but " +
            FormatBytes(available) +
            " is available; lower --width and --height (the frame), --spp or --tile (the tile "
            "samples) or --threads";

@@ -8,12 +8,6 @@
 #include <string>
 #include <thread>
 
-#include "common/image/image.h"
-#include "common/render/local_renderer.h"
-#include "common/render/world.h"
-#include "common/scene/load_scene.h"
-#include "common/scene/load_world.h"
-#include "common/util/stopwatch.h"
 #include "cli/cli_progress.h"
 #include "cli/cli_stats.h"
 #include "cli/commands.h"
@@ -21,6 +15,12 @@
 #include "cli/listen_endpoint.h"
 #include "cli/memory_estimate.h"
 #include "cli/render_setting_flags.h"
+#include "common/image/image.h"
+#include "common/render/local_renderer.h"
+#include "common/render/world.h"
+#include "common/scene/load_scene.h"
+#include "common/scene/load_world.h"
+#include "common/util/stopwatch.h"
 #include "coordinator/farm.h"
 #include "coordinator/farm_journal.h"
 #include "coordinator/stop_signals.h"
@@ -51,7 +51,7 @@ struct RenderFlags {
     std::string journal;  // default: beside the output
     bool resume = false;
     double verify = 0;
-    int testWorkerDelayMs = 0;  // tests: makes local workers slow enough to be interrupted
+    int testWorkerDelayMs = 0;           // tests: makes local workers slow enough to be interrupted
     uint64_t testMemoryAvailableMb = 0;  // tests: this machine's MemAvailable instead of /proc's
 };
 
@@ -77,12 +77,11 @@ Status CheckOutputPath(const std::string& path) {
 // in this machine's available memory: 16384x16384 took 7.3 GB without a word. Returns
 // kExitUsage after saying why, else 0.
 int CheckItFits(const RenderFlags& flags, const render::RenderSettings& settings, int threads) {
-    const std::optional<uint64_t> available =
-        flags.testMemoryAvailableMb > 0 ? std::optional(flags.testMemoryAvailableMb << 20)
-                                        : MemoryAvailable();
+    const std::optional<uint64_t> available = flags.testMemoryAvailableMb > 0
+                                                  ? std::optional(flags.testMemoryAvailableMb << 20)
+                                                  : MemoryAvailable();
     if (!available) return 0;  // not Linux, or no /proc: nothing to compare with
-    const std::string refusal =
-        MemoryRefusal(EstimateRenderMemory(settings, threads), *available);
+    const std::string refusal = MemoryRefusal(EstimateRenderMemory(settings, threads), *available);
     if (refusal.empty()) return 0;
     std::fprintf(stderr, "rayfarm: error: %s\n", refusal.c_str());
     return kExitUsage;
@@ -256,14 +255,16 @@ int RunRender(const RenderFlags& flags) {
     const std::string journalPath =
         flags.journal.empty() ? coordinator::DefaultJournalPath(flags.output) : flags.journal;
     if ((flags.resume || !flags.journal.empty() || flags.verify > 0) && !onFarm) {
-        std::fprintf(stderr, "rayfarm: error: --resume, --journal and --verify are for farm "
-                             "renders (--workers or --listen)\n");
+        std::fprintf(stderr,
+                     "rayfarm: error: --resume, --journal and --verify are for farm "
+                     "renders (--workers or --listen)\n");
         return kExitUsage;
     }
     if (!flags.preview.empty() && !onFarm) {
         // A render in this process has no tiles arriving to show; refused rather than ignored.
-        std::fprintf(stderr, "rayfarm: error: --preview is for farm renders (--workers or "
-                             "--listen); a render in this process writes only its output\n");
+        std::fprintf(stderr,
+                     "rayfarm: error: --preview is for farm renders (--workers or "
+                     "--listen); a render in this process writes only its output\n");
         return kExitUsage;
     }
     const int rendered =
@@ -276,7 +277,8 @@ int RunRender(const RenderFlags& flags) {
     write.transfer = flags.transfer == "linear" ? image::Transfer::kLinear : image::Transfer::kSrgb;
     write.metadata["rayfarm:scene"] = flags.scene;
     write.metadata["rayfarm:settings"] = settings.Describe();
-    write.metadata["Software"] = std::string("rayfarm ") + RAYFARM_VERSION + " (" + RAYFARM_GIT_REV + ")";
+    write.metadata["Software"] =
+        std::string("rayfarm ") + RAYFARM_VERSION + " (" + RAYFARM_GIT_REV + ")";
     if (Status s = image::WriteImage(flags.output, image, write); !s.ok()) {
         std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
         return kExitWrite;
@@ -303,11 +305,15 @@ int RunRender(const RenderFlags& flags) {
 void RegisterRenderCommand(CLI::App& app, int& exitCode) {
     auto flags = std::make_shared<RenderFlags>();
     CLI::App* cmd = app.add_subcommand("render", "Render a scene (SDL or NFF) to an image");
-    cmd->add_option("scene", flags->scene, "scene file (.sdl, or .nff)")->required()->check(CLI::ExistingFile);
-    cmd->add_option("-o,--output", flags->output, "output image; format by extension: .png .jpg .tif .exr .hdr")
+    cmd->add_option("scene", flags->scene, "scene file (.sdl, or .nff)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("-o,--output", flags->output,
+                    "output image; format by extension: .png .jpg .tif .exr .hdr")
         ->required();
     AddRenderSettingFlags(*cmd, flags->settings);
-    cmd->add_option("--threads", flags->threads, "render threads in this process (default: every core)")
+    cmd->add_option("--threads", flags->threads,
+                    "render threads in this process (default: every core)")
         ->check(CLI::Range(1, 1024));
     cmd->add_option("--transfer", flags->transfer,
                     "8/16-bit outputs: srgb (display-ready) or linear; float outputs stay linear")

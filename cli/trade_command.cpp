@@ -1,9 +1,9 @@
 // `rayfarm trade SCENE`: the flags of the speed-accuracy study (trade/study.h, docs/trade.md).
 #include <memory>
 
-#include "common/settings/setting_table.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "common/settings/setting_table.h"
 #include "trade/study.h"
 
 namespace rayfarm::cli {
@@ -13,10 +13,14 @@ namespace {
 // The study's own ending, in the table every verb shares (cli/exit_codes.h).
 int TradeExitCode(trade::StudyEnd end) {
     switch (end) {
-        case trade::StudyEnd::kDone: return kExitDone;
-        case trade::StudyEnd::kTargetMissed: return kExitAnswerNo;
-        case trade::StudyEnd::kBadInput: return kExitInput;
-        case trade::StudyEnd::kFailed: return kExitWrite;
+        case trade::StudyEnd::kDone:
+            return kExitDone;
+        case trade::StudyEnd::kTargetMissed:
+            return kExitAnswerNo;
+        case trade::StudyEnd::kBadInput:
+            return kExitInput;
+        case trade::StudyEnd::kFailed:
+            return kExitWrite;
     }
     return kExitWrite;
 }
@@ -50,7 +54,9 @@ void RegisterTradeCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--height", flags->height, "image height")
         ->capture_default_str()
         ->check(CLI::Range(kMinSide, settings::kHeight.max));
-    cmd->add_option("--repeats", flags->repeats, "renders per setting at least (short ones repeat up to 0.25 s); the time is their median")
+    cmd->add_option("--repeats", flags->repeats,
+                    "renders per setting at least (short ones repeat up to 0.25 s); the time is "
+                    "their median")
         ->capture_default_str()
         ->check(CLI::Range(1, 100));
     cmd->add_option("--threads", flags->threads, "render threads (default: every core)")

@@ -108,9 +108,10 @@ Status Coordinator::OpenJournal() {
     std::error_code ignored;
     if (!options_.resume) {
         if (std::filesystem::exists(path, ignored)) {
-            spdlog::warn("farm: render {}: replacing the journal {} of an earlier render (add "
-                         "--resume to continue it instead)",
-                         Short(), path);
+            spdlog::warn(
+                "farm: render {}: replacing the journal {} of an earlier render (add "
+                "--resume to continue it instead)",
+                Short(), path);
         }
         Expected<JournalWriter> writer = JournalWriter::Create(path, header, kJournalSyncInterval);
         if (!writer.ok()) return writer.status();
@@ -130,14 +131,14 @@ Status Coordinator::OpenJournal() {
     for (int index : replayed->tileIndices) book_.MarkDone(index);
     tilesReused_ = int(replayed->tileIndices.size());
     if (replayed->droppedBytes > 0) {
-        spdlog::warn("farm: render {}: {}: {} bytes after the last whole record dropped (a "
-                     "record torn by the crash); those tiles are rendered again",
-                     Short(), path, replayed->droppedBytes);
+        spdlog::warn(
+            "farm: render {}: {}: {} bytes after the last whole record dropped (a "
+            "record torn by the crash); those tiles are rendered again",
+            Short(), path, replayed->droppedBytes);
     }
     spdlog::info("farm: render {}: resuming from {}: {} of {} tiles reused", Short(), path,
                  tilesReused_, layout_.tileCount());
-    Expected<JournalWriter> writer =
-        JournalWriter::Continue(path, *contents, kJournalSyncInterval);
+    Expected<JournalWriter> writer = JournalWriter::Continue(path, *contents, kJournalSyncInterval);
     if (!writer.ok()) return writer.status();
     journal_.emplace(std::move(*writer));
     return Status::Ok();
@@ -163,8 +164,8 @@ Status Coordinator::Stopped(int signal) {
         if (Status s = journal_->Sync(); !s.ok()) {
             spdlog::warn("farm: render {}: {}", Short(), s.message());
         }
-        message += "; " + journal_->path() +
-                   " keeps them: run the same command with --resume to continue";
+        message +=
+            "; " + journal_->path() + " keeps them: run the same command with --resume to continue";
     }
     return Status::Error(message);
 }

@@ -39,8 +39,8 @@ struct FarmProgress {
 struct FarmOptions {
     int localWorkers = 0;  // rayfarm-worker processes to start on this machine
     int threadsPerWorker = 1;
-    std::string listen;        // extra endpoint for remote workers, e.g. tcp://*:5555;
-                               // empty = none (local workers use a private ipc://)
+    std::string listen;  // extra endpoint for remote workers, e.g. tcp://*:5555;
+                         // empty = none (local workers use a private ipc://)
     // CURVE (common/net/curve_sockets.h): with keyFile (the coordinator's NAME.key) every
     // endpoint is encrypted and only workers whose NAME.pub is in authorizedWorkersDir (read
     // again at each connection) are admitted, known from then on as "NAME/wN". Both or
@@ -132,11 +132,11 @@ struct FarmOutput {
     int bundlesSent = 0;       // 0 when every worker had the scene cached
     int tilesRequeued = 0;     // tiles given to another worker after a death/failure
     int tileFailures = 0;
-    int backupCopies = 0;               // speculative second copies dealt (FarmOptions::speculate)
-    int backupWins = 0;                 // tiles whose backup copy finished first
-    int tilesTimedOut = 0;              // copies given up at FarmOptions::tileTimeoutSeconds
-    int resultsRejected = 0;            // forged or broken results; each blocked its worker
-    int tilesReused = 0;                // tiles taken from the journal (FarmOptions::resume)
+    int backupCopies = 0;     // speculative second copies dealt (FarmOptions::speculate)
+    int backupWins = 0;       // tiles whose backup copy finished first
+    int tilesTimedOut = 0;    // copies given up at FarmOptions::tileTimeoutSeconds
+    int resultsRejected = 0;  // forged or broken results; each blocked its worker
+    int tilesReused = 0;      // tiles taken from the journal (FarmOptions::resume)
     // FarmOptions::verifyFraction: tiles whose second opinion came, second opinions that
     // differed, tiles the coordinator rendered itself, liars' results discarded and rendered
     // again, and the names of the liars (each blocked).

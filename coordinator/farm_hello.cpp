@@ -19,8 +19,8 @@ std::string RefusalOf(const proto::Hello& hello) {
 std::vector<std::string> DifferencesOf(const std::string& id, const proto::Hello& hello) {
     std::vector<std::string> what;
     if (hello.build_id() != farm::BuildId()) {
-        what.push_back("runs build " + farm::PeerText(hello.build_id()) + ", this coordinator build " +
-                       farm::BuildId());
+        what.push_back("runs build " + farm::PeerText(hello.build_id()) +
+                       ", this coordinator build " + farm::BuildId());
     }
     // An older worker does not say; nothing to compare then.
     if (!hello.math_variant().empty() && hello.math_variant() != farm::MathVariant()) {

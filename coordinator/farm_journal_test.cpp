@@ -119,8 +119,8 @@ TEST_F(ReplayJournalTest, RefusesRecordsThatAreNotTilesOfThisLayout) {
     {
         // A bare tile result, as version 1 journalled them, is not a record.
         render::Assembler assembler(layout_, filter_);
-        Expected<ReplayedTiles> bare = ReplayJournal(
-            "j", Contents({Message(0).SerializeAsString()}), header_, assembler);
+        Expected<ReplayedTiles> bare =
+            ReplayJournal("j", Contents({Message(0).SerializeAsString()}), header_, assembler);
         ASSERT_FALSE(bare.ok());
     }
     {
@@ -137,8 +137,8 @@ TEST_F(ReplayJournalTest, RefusesRecordsThatAreNotTilesOfThisLayout) {
 TEST_F(ReplayJournalTest, ADiscardedTileIsNotReusedUntilJournalledAgain) {
     render::Assembler assembler(layout_, filter_);
     Expected<ReplayedTiles> replayed = ReplayJournal(
-        "j", Contents({Record(1), Record(4), Record(2), DiscardRecord(4), DiscardRecord(1),
-                       Record(1)}),
+        "j",
+        Contents({Record(1), Record(4), Record(2), DiscardRecord(4), DiscardRecord(1), Record(1)}),
         header_, assembler);
     ASSERT_TRUE(replayed.ok()) << replayed.status().message();
     EXPECT_EQ(replayed->tileIndices, (std::vector<int>{2, 1}));

@@ -34,8 +34,8 @@ void Coordinator::CheckRevocations(net::Clock::time_point now) {
         now + std::chrono::duration_cast<net::Clock::duration>(
                   std::chrono::duration<double>(std::max(0.05, options_.allowListCheckSeconds)));
     if (signalled) {
-        spdlog::info("farm: render {}: SIGHUP: reading the authorized workers in {} again",
-                     Short(), options_.authorizedWorkersDir);
+        spdlog::info("farm: render {}: SIGHUP: reading the authorized workers in {} again", Short(),
+                     options_.authorizedWorkersDir);
     }
     const std::unordered_map<std::string, std::string> admitted = authenticator_->AdmittedNow();
     std::vector<WorkerConnection*> revoked;
@@ -48,8 +48,8 @@ void Coordinator::CheckRevocations(net::Clock::time_point now) {
         spdlog::warn(
             "farm: render {}: revoked worker {} (key {}): its key is no longer in {}; {} tiles "
             "go back to the queue and nothing more it sends is read",
-            Short(), w->stats.id, KeyForLog(w->key),
-            options_.authorizedWorkersDir, book_.InFlight(w->peer));
+            Short(), w->stats.id, KeyForLog(w->key), options_.authorizedWorkersDir,
+            book_.InFlight(w->peer));
         if (revokedPeers_.size() >= kMaxRevokedPeers) revokedPeers_.erase(revokedPeers_.begin());
         revokedPeers_.insert(w->peer);
         revoked_.push_back(w->stats.id);

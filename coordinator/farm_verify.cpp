@@ -81,9 +81,10 @@ void Coordinator::LogVerification() const {
     const TileBook::Counters& c = book_.counters();
     std::string liars;
     for (const std::string& name : c.liars) liars += ", worker " + name + " blocked";
-    spdlog::info("farm: render {}: verify: {} tiles checked, {} mismatches{}, {} tiles "
-                 "re-rendered; the coordinator rendered {} tiles itself",
-                 Short(), c.tilesChecked, c.mismatches, liars, c.tilesDiscarded, c.ownRenders);
+    spdlog::info(
+        "farm: render {}: verify: {} tiles checked, {} mismatches{}, {} tiles "
+        "re-rendered; the coordinator rendered {} tiles itself",
+        Short(), c.tilesChecked, c.mismatches, liars, c.tilesDiscarded, c.ownRenders);
 }
 
 }  // namespace rayfarm::coordinator

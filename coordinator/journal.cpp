@@ -160,8 +160,7 @@ JournalWriter::~JournalWriter() {
     if (fd_ >= 0) ::close(fd_);
 }
 
-Expected<JournalWriter> JournalWriter::Create(const std::string& path,
-                                              const JournalHeader& header,
+Expected<JournalWriter> JournalWriter::Create(const std::string& path, const JournalHeader& header,
                                               std::chrono::milliseconds syncInterval) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) return SystemError("cannot create journal", path);

@@ -186,7 +186,7 @@ TEST_F(JournalTest, AHugeClaimedLengthIsCheckedAgainstTheFile) {
     Expected<JournalContents> intact = ReadJournal(path_);
     ASSERT_TRUE(intact.ok());
     const size_t lastRecord = bytes.size() - (8 + 8);  // record 1 holds 8 bytes
-    bytes[lastRecord + 3] = char(0x3f);                 // length ~1 GiB
+    bytes[lastRecord + 3] = char(0x3f);                // length ~1 GiB
     Overwrite(bytes);
     Expected<JournalContents> read = ReadJournal(path_);
     ASSERT_TRUE(read.ok());

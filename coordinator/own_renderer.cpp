@@ -44,17 +44,17 @@ Expected<std::vector<OwnRenderer::Rendered>> OwnRenderer::Take() {
 void OwnRenderer::Run() {
     util::Stopwatch clock;
     scene::MemoryFileSource files(bundle_.files);
-    Expected<scene::LoadedWorld> loaded =
-        scene::LoadWorld(bundle_.mainFile, bundle_.format, files);
+    Expected<scene::LoadedWorld> loaded = scene::LoadWorld(bundle_.mainFile, bundle_.format, files);
     if (!loaded.ok()) {
         std::lock_guard lock(mutex_);
         error_ = "verification: the coordinator cannot build the scene to render a tile itself: " +
                  loaded.status().message();
         return;
     }
-    spdlog::info("farm: verification: the coordinator built the scene in {:.2f} s to render "
-                 "tiles itself",
-                 clock.Seconds());
+    spdlog::info(
+        "farm: verification: the coordinator built the scene in {:.2f} s to render "
+        "tiles itself",
+        clock.Seconds());
     render::TileRenderer renderer(loaded->world, settings_);
     for (;;) {
         int tileIndex = -1;

@@ -50,7 +50,7 @@ private:
     const render::RenderSettings settings_;
     std::mutex mutex_;
     std::condition_variable wake_;
-    std::deque<int> requests_;       // guarded by mutex_
+    std::deque<int> requests_;        // guarded by mutex_
     std::vector<Rendered> rendered_;  // guarded by mutex_
     std::string error_;               // guarded by mutex_; the world could not be built
     bool stop_ = false;               // guarded by mutex_

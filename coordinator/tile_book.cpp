@@ -31,8 +31,8 @@ void TileBook::MarkDone(int tileIndex) {
 void TileBook::Join(const std::string& peer, const std::string& name) {
     WorkerBook worker;
     worker.name = name;
-    worker.blocked = std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) !=
-                     blockedPeers_.end();
+    worker.blocked =
+        std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) != blockedPeers_.end();
     workers_.insert_or_assign(peer, std::move(worker));
     names_[peer] = name;
 }
@@ -142,10 +142,10 @@ void TileBook::Checked(int tileIndex, bool same) {
         return;
     }
     ++counters_.mismatches;
-    spdlog::warn("farm: render {}: tile {}: the results of workers {} and {} differ; the "
-                 "coordinator renders it to tell which lied",
-                 farm::ShortRenderId(renderId_), tileIndex, names_[tile.claimedBy],
-                 names_[tile.checker]);
+    spdlog::warn(
+        "farm: render {}: tile {}: the results of workers {} and {} differ; the "
+        "coordinator renders it to tell which lied",
+        farm::ShortRenderId(renderId_), tileIndex, names_[tile.claimedBy], names_[tile.checker]);
     RenderHere(tileIndex);
 }
 
@@ -221,9 +221,10 @@ void TileBook::Distrust(const std::string& peer, const std::string& why) {
         ++discarded;
     }
     counters_.tilesDiscarded += discarded;
-    spdlog::warn("farm: render {}: worker {} lied: the {} other tiles whose result it sent "
-                 "are discarded and rendered again",
-                 farm::ShortRenderId(renderId_), names_[peer], discarded);
+    spdlog::warn(
+        "farm: render {}: worker {} lied: the {} other tiles whose result it sent "
+        "are discarded and rendered again",
+        farm::ShortRenderId(renderId_), names_[peer], discarded);
 }
 
 Status TileBook::Fail(const std::string& peer, const farm::TileKey& key,
@@ -311,10 +312,10 @@ void TileBook::ExpireAtDefaultDeadline() {
         const bool measured = !latencies_.empty();
         for (const Copy& copy : expired) {
             ++counters_.tilesTimedOut;
-            spdlog::warn("farm: render {}: worker {}: tile {} attempt {}: no result within the "
-                         "{:.1f} s default deadline; dealt again",
-                         farm::ShortRenderId(renderId_), NameOf(copy.peer), index, copy.attempt,
-                         deadline);
+            spdlog::warn(
+                "farm: render {}: worker {}: tile {} attempt {}: no result within the "
+                "{:.1f} s default deadline; dealt again",
+                farm::ShortRenderId(renderId_), NameOf(copy.peer), index, copy.attempt, deadline);
             Cancel(index, copy, "past the default deadline");
             if (measured) Strike(copy.peer);
         }
@@ -522,8 +523,7 @@ Status TileBook::RecordFailure(int index, const std::string& peer, const std::st
                              std::to_string(tile.failures) + " times on " +
                              std::to_string(tile.failedOn.size()) +
                              (tile.failedOn.size() == 1 ? " worker" : " workers") +
-                             "; last on worker " +
-                             NameOf(peer) + ": " + message);
+                             "; last on worker " + NameOf(peer) + ": " + message);
     }
     // While the other copy still runs, it is the retry.
     if (tile.copies.empty()) Redeal(index);

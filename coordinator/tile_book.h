@@ -178,8 +178,8 @@ public:
     bool Blocked(const std::string& peer) const;
     int InFlight(const std::string& peer) const;
     int Credits(const std::string& peer) const;  // jobs it may be sent now
-    int UsableWorkers() const;  // joined and not blocked
-    int ReadyWorkers() const;   // joined and granted credit at least once
+    int UsableWorkers() const;                   // joined and not blocked
+    int ReadyWorkers() const;                    // joined and granted credit at least once
 
     struct Counters {
         int tilesRequeued = 0;  // tiles given back to the queue after a death or failure
@@ -187,11 +187,11 @@ public:
         int backupCopies = 0;  // speculative second copies dealt
         int backupWins = 0;    // tiles whose backup copy finished first
         int tilesTimedOut = 0;
-        int resultsRejected = 0;  // results that failed ResultCheck
-        int tilesChecked = 0;     // verified tiles whose second opinion came (--verify)
-        int mismatches = 0;       // second opinions that differed from the held result
-        int ownRenders = 0;       // tiles the coordinator rendered itself (kRenderHere)
-        int tilesDiscarded = 0;   // results of liars taken back out and rendered again
+        int resultsRejected = 0;         // results that failed ResultCheck
+        int tilesChecked = 0;            // verified tiles whose second opinion came (--verify)
+        int mismatches = 0;              // second opinions that differed from the held result
+        int ownRenders = 0;              // tiles the coordinator rendered itself (kRenderHere)
+        int tilesDiscarded = 0;          // results of liars taken back out and rendered again
         std::vector<std::string> liars;  // names of the workers verification caught
     };
     const Counters& counters() const { return counters_; }
@@ -214,12 +214,12 @@ private:
         int expiries = 0;  // copies given up at the default deadline: each doubles it
         int timeouts = 0;  // copies given up at the explicit tile timeout
         std::vector<std::string> failedOn;  // distinct workers that reported it failed
-        std::vector<Copy> copies;  // in flight: one, or two while a backup runs
+        std::vector<Copy> copies;           // in flight: one, or two while a backup runs
         std::string lastFailedPeer;
         // The worker whose result is held (kChecking) or in the image (kDone); empty for the
         // coordinator's own result and for a tile from the journal.
         std::string claimedBy;
-        std::string checker;     // the worker whose check disagreed, while the coordinator judges
+        std::string checker;      // the worker whose check disagreed, while the coordinator judges
         bool ownPending = false;  // the coordinator renders it (kRenderHere, not yet judged)
     };
     struct WorkerBook {

@@ -438,18 +438,18 @@ TEST_F(TileBookTest, AHoarderIsBlockedOnceTheFarmHasAPace) {
     Join(book, "honest", 1);
     Join(book, "hoarder", 2);
     book.Deal();
-    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("hoarder", 0, 1),
-                                                     DealOf("hoarder", 1, 1),
-                                                     DealOf("honest", 2, 1)}));
+    EXPECT_EQ(book.TakeOrders(),
+              (std::vector<Order>{DealOf("hoarder", 0, 1), DealOf("hoarder", 1, 1),
+                                  DealOf("honest", 2, 1)}));
     clock_.Advance(1);
     Finish(book, "honest", Key(2, 1));
     clock_.Advance(kDefaultDeadlineFloorSeconds);
     ASSERT_TRUE(book.ExpireDeadlines().ok());
     EXPECT_TRUE(book.Blocked("hoarder")) << "two expiries, measured against a 1 s median";
     book.Deal();  // requeued tiles first
-    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{CancelOf("hoarder", 0, 1),
-                                                     CancelOf("hoarder", 1, 1),
-                                                     DealOf("honest", 1, 2)}));
+    EXPECT_EQ(book.TakeOrders(),
+              (std::vector<Order>{CancelOf("hoarder", 0, 1), CancelOf("hoarder", 1, 1),
+                                  DealOf("honest", 1, 2)}));
 }
 
 TEST_F(TileBookTest, ReadyWorkersCountsThoseGrantedCredit) {

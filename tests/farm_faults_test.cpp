@@ -23,15 +23,14 @@ namespace {
 using coordinator::FarmOptions;
 using coordinator::FarmOutput;
 using coordinator::FarmProgress;
-using farm::SceneBundle;
 using coordinator::WorkerStats;
+using farm::SceneBundle;
 
 class FarmFaultsTest : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         world_ = new render::World(LoadWorld(ScenePath()));
-        Expected<SceneBundle> bundle =
-            farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
+        Expected<SceneBundle> bundle = farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
         ASSERT_TRUE(bundle.ok()) << bundle.status().message();
         bundle_ = new SceneBundle(std::move(*bundle));
         local_ = new image::Image(render::RenderLocal(*world_, SmallSettings(8), 2).image);
@@ -41,8 +40,6 @@ protected:
         delete bundle_;
         delete local_;
     }
-
-
 
     static render::World* world_;
     static SceneBundle* bundle_;

@@ -130,8 +130,8 @@ std::unique_ptr<ChildProcess> StartWorker(const std::string& endpoint,
                                           std::vector<std::string> extra,
                                           const std::string& logLevel,
                                           const std::string& stderrPath) {
-    std::vector<std::string> args = {"--connect", endpoint, "--threads", "1",
-                                     "--log-level", logLevel};
+    std::vector<std::string> args = {"--connect", endpoint,      "--threads",
+                                     "1",         "--log-level", logLevel};
     args.insert(args.end(), extra.begin(), extra.end());
     return std::make_unique<ChildProcess>(WorkerBinary(), args, stderrPath);
 }

@@ -11,7 +11,7 @@ namespace rayfarm::trade {
 struct TradePoint {
     std::string family;  // the knob swept: "spp", "light-samples", "depth", "filter", "grid"
     render::RenderSettings settings;
-    double seconds = 0;  // wall time, median of the repetitions
+    double seconds = 0;   // wall time, median of the repetitions
     int repetitions = 0;  // how many renders that median is of
     uint64_t rays = 0;
     double rmse = 0, psnr = 0, ssim = 0;

@@ -19,8 +19,7 @@ std::optional<double> CachedBundle::BuildWorldOnce() {
 
 void CachedBundle::BuildWorld() {
     scene::MemoryFileSource files(bundle_.files);
-    Expected<scene::LoadedWorld> loaded =
-        scene::LoadWorld(bundle_.mainFile, bundle_.format, files);
+    Expected<scene::LoadedWorld> loaded = scene::LoadWorld(bundle_.mainFile, bundle_.format, files);
     if (!loaded.ok()) {
         error_ = loaded.status().message();
         return;

@@ -51,7 +51,10 @@ TEST(JobLimitsTest, EachCapNamesTheSettingTheLimitAndTheFlag) {
         {[](render::RenderSettings& s) { s.lightSamples = 17; }, "light samples 17",
          "--max-light-samples"},
         {[](render::RenderSettings& s) { s.maxDepth = 13; }, "max depth 13", "--max-depth"},
-        {[](render::RenderSettings& s) { s.tileSize = 4096; s.width = s.height = 4096; },
+        {[](render::RenderSettings& s) {
+             s.tileSize = 4096;
+             s.width = s.height = 4096;
+         },
          "tile of 4096x4096 pixels", "--max-tile-memory"},
     };
     for (const Case& c : cases) {

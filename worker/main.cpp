@@ -89,8 +89,7 @@ int main(int argc, char** argv) {
                    "most shadow rays per light per sample a job may ask for")
         ->capture_default_str()
         ->check(CLI::Range(1, rayfarm::settings::kLightSamples.max));
-    app.add_option("--max-depth", options.limits.maxDepth,
-                   "longest ray tree a job may ask for")
+    app.add_option("--max-depth", options.limits.maxDepth, "longest ray tree a job may ask for")
         ->capture_default_str()
         ->check(CLI::Range(0, rayfarm::settings::kMaxDepth.max));
     // Hidden test hooks (empty group): fake another protocol version or math variant; slow
@@ -125,8 +124,10 @@ int main(int argc, char** argv) {
         }
         options.curve = rayfarm::worker::WorkerCurve{*own, *coordinator};
     } else if (options.connect.rfind("ipc://", 0) != 0) {
-        spdlog::warn("worker: --insecure: the connection to {} is neither encrypted nor "
-                     "authenticated", options.connect);
+        spdlog::warn(
+            "worker: --insecure: the connection to {} is neither encrypted nor "
+            "authenticated",
+            options.connect);
     }
     InstallSignalHandlers();
     try {

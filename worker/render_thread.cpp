@@ -30,9 +30,9 @@ bool RenderThread::Serve(const Job& job) {
         renderer_.reset();
         spdlog::error("worker {} thread {}: {}: out of memory", job.workerId, threadIndex_,
                       farm::Describe(job.key));
-        Answer(job, farm::TileFailedMessage(
-                        job.key, "worker " + job.workerId + " ran out of memory",
-                        farm::TileFailure::kTile));
+        Answer(job,
+               farm::TileFailedMessage(job.key, "worker " + job.workerId + " ran out of memory",
+                                       farm::TileFailure::kTile));
         return true;
     }
 }

@@ -11,8 +11,8 @@
 #include <zmq.hpp>
 
 #include "common/farm/convert.h"
-#include "common/farm/protocol.h"
 #include "common/farm/peer_text.h"
+#include "common/farm/protocol.h"
 #include "common/farm/tile_key.h"
 #include "common/net/curve_sockets.h"
 #include "common/net/framing.h"
@@ -193,9 +193,10 @@ void Worker::KeepAlive(net::Clock::time_point now) {
     if (!coordinator_->Dead(now)) return;
     if (options_.once && joinedOnce_) {
         // No Release will come: a --once worker must not outlive its render by hours.
-        spdlog::warn("worker {}: coordinator silent for {:.1f} s, past its liveness window; "
-                     "exiting (--once)",
-                     workerId_, coordinator_->SilentFor(now));
+        spdlog::warn(
+            "worker {}: coordinator silent for {:.1f} s, past its liveness window; "
+            "exiting (--once)",
+            workerId_, coordinator_->SilentFor(now));
         Disconnect();
         exitCode_ = kExitCoordinatorLost;
         return;

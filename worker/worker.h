@@ -20,9 +20,9 @@ struct WorkerCurve {
 
 // How rayfarm-worker behaves; main.cpp fills it from the command line.
 struct WorkerOptions {
-    std::string connect;  // coordinator endpoint, e.g. tcp://host:5555
+    std::string connect;               // coordinator endpoint, e.g. tcp://host:5555
     std::optional<WorkerCurve> curve;  // none: plain (ipc://, or tcp:// with --insecure)
-    int threads = 1;      // render threads, one TileRenderer each
+    int threads = 1;                   // render threads, one TileRenderer each
     // Exit after the first render instead of waiting for more: on its Release, or once the
     // coordinator that welcomed us has been silent for its liveness window (it died, or the
     // Release was lost). Before a first Welcome it waits, as a batch job's workers must.

@@ -79,8 +79,7 @@ Status ResultCheck::Check(const render::TileResult& result, int tileIndex) const
         return Status::Error("render time " + std::to_string(result.seconds) + " s");
     }
     const uint64_t cameraRays = render::SaturatingMultiply(
-        mostPerCameraRay_.camera,
-        uint64_t(rect.pixels()) * uint64_t(layout_.samplesPerPixel()));
+        mostPerCameraRay_.camera, uint64_t(rect.pixels()) * uint64_t(layout_.samplesPerPixel()));
     if (result.rays.camera != cameraRays) {
         return Status::Error("camera rays " + std::to_string(result.rays.camera) +
                              ", the tile traces exactly " + std::to_string(cameraRays));

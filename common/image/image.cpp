@@ -219,9 +219,10 @@ Status CheckCanWrite(const std::string& path) {
     const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     if (fd < 0) {
         const std::string reason = std::generic_category().message(errno);
-        return Status::Error(prefix + "cannot create a file in " +
-                             (folder.empty() ? std::string("the current folder") : folder.string()) +
-                             " (" + reason + ")");
+        return Status::Error(
+            prefix + "cannot create a file in " +
+            (folder.empty() ? std::string("the current folder") : folder.string()) + " (" + reason +
+            ")");
     }
     ::close(fd);
     ::unlink(probe.c_str());

@@ -84,8 +84,7 @@ Expected<double> Ssim(const Image& a, const Image& b) {
             xy[i] = x[i] * y[i];
         }
         const std::vector<double> mx = Blur(x, w, h), my = Blur(y, w, h);
-        const std::vector<double> mxx = Blur(xx, w, h), myy = Blur(yy, w, h),
-                                  mxy = Blur(xy, w, h);
+        const std::vector<double> mxx = Blur(xx, w, h), myy = Blur(yy, w, h), mxy = Blur(xy, w, h);
         for (size_t i = 0; i < n; ++i) {
             // Local (co)variances; rounding can make a variance slightly negative.
             const double vx = std::max(0.0, mxx[i] - mx[i] * mx[i]);

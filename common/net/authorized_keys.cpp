@@ -131,9 +131,8 @@ Status AuthorizedKeys::Refresh() {
             continue;
         }
         if (it->second.key) {
-            spdlog::info(
-                "authorized workers: {}{} was removed: key {} is revoked",
-                it->first, kPublicKeySuffix, it->second.key->Abbreviated());
+            spdlog::info("authorized workers: {}{} was removed: key {} is revoked", it->first,
+                         kPublicKeySuffix, it->second.key->Abbreviated());
         }
         it = files_.erase(it);
         changed = true;

@@ -31,7 +31,8 @@ Status Assembler::CheckShape(const TileResult& result) const {
     }
     const TileRect rect = layout_.Tile(result.tileIndex);
     if (!(rect == result.rect)) {
-        return Status::Error("tile " + std::to_string(result.tileIndex) + " has the wrong rectangle");
+        return Status::Error("tile " + std::to_string(result.tileIndex) +
+                             " has the wrong rectangle");
     }
     size_t interior = 0, partials = 0;
     for (int y = rect.y0; y < rect.y1; ++y) {

@@ -74,8 +74,8 @@ TEST_F(AssemblerTest, AnyOrderGivesThePixelsOfTheWholeFrame) {
         for (int y = 0; y < height; ++y) {
             for (int x = 0; x < width; ++x) {
                 const Color whole = ReconstructPixel(filter_, x, y, width, height, SampleAt);
-                ASSERT_EQ(image.at(x, y), whole) << "tile size " << tileSize << " pixel " << x
-                                                 << "," << y;
+                ASSERT_EQ(image.at(x, y), whole)
+                    << "tile size " << tileSize << " pixel " << x << "," << y;
             }
         }
     }
@@ -119,8 +119,7 @@ TEST_F(AssemblerTest, ARemovedTileLeavesNoTraceOnceSentAgain) {
     EXPECT_FALSE(lied.HasTile(5));
     EXPECT_FALSE(lied.Complete());
     EXPECT_EQ(lied.tilesDone(), layout.tileCount() - 1);
-    EXPECT_EQ(lied.Preview(Color(-1.0f)).at(layout.Tile(5).x0, layout.Tile(5).y0),
-              Color(-1.0f));
+    EXPECT_EQ(lied.Preview(Color(-1.0f)).at(layout.Tile(5).x0, layout.Tile(5).y0), Color(-1.0f));
     bool accepted = false;
     ASSERT_TRUE(lied.Add(ResultOf(layout, filter_, 5), &accepted).ok());
     EXPECT_TRUE(accepted);
@@ -166,7 +165,8 @@ TEST_F(AssemblerTest, PreviewShowsArrivedTilesAndPendingElsewhere) {
     const FrameLayout layout(8, 8, 4, filter_);
     Assembler assembler(layout, filter_);
     const Color pending(0.0f, 1.0f, 0.0f);
-    for (const int tile : {0, 1, 2}) ASSERT_TRUE(assembler.Add(ResultOf(layout, filter_, tile)).ok());
+    for (const int tile : {0, 1, 2})
+        ASSERT_TRUE(assembler.Add(ResultOf(layout, filter_, tile)).ok());
     const image::Image preview = assembler.Preview(pending);
     const auto whole = [&](int x, int y) {
         return ReconstructPixel(filter_, x, y, 8, 8, SampleAt);

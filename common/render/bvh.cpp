@@ -264,8 +264,8 @@ private:
         for (int k = 1; k < usedCount; ++k) {
             left.Extend(axisBins[used[k - 1]].bounds.ToBounds());
             count += axisBins[used[k - 1]].count;
-            const float cost = options_.traversalCost +
-                               (left.SurfaceArea() * float(count) + rightCost[k]) / area;
+            const float cost =
+                options_.traversalCost + (left.SurfaceArea() * float(count) + rightCost[k]) / area;
             // A flat node (area 0) gives NaN costs; the first usable plane still splits.
             if (!best.found || cost < best.cost) {
                 best.found = true;
@@ -286,8 +286,7 @@ private:
 
 }  // namespace
 
-std::vector<uint32_t> Bvh::Build(std::span<const Bounds3> bounds,
-                                 const BvhBuildOptions& options) {
+std::vector<uint32_t> Bvh::Build(std::span<const Bounds3> bounds, const BvhBuildOptions& options) {
     RAYFARM_CHECK(options.bins >= 2 && options.bins <= kMaxBins);
     RAYFARM_CHECK(options.maxLeafPrimitives >= 1 && options.maxLeafPrimitives <= 0xffff);
     RAYFARM_CHECK(bounds.size() < size_t(std::numeric_limits<uint32_t>::max()));

@@ -44,8 +44,8 @@ struct BvhNode {
     Vec3 lower;
     uint32_t offset = 0;  // leaf: first primitive; interior: index of the second child
     Vec3 upper;
-    uint16_t count = 0;   // primitives in a leaf; 0 for an interior node
-    uint8_t axis = 0;     // split axis of an interior node
+    uint16_t count = 0;  // primitives in a leaf; 0 for an interior node
+    uint8_t axis = 0;    // split axis of an interior node
     uint8_t unused = 0;
 
     bool IsLeaf() const { return count > 0; }
@@ -71,9 +71,9 @@ static_assert(sizeof(WideBvhNode) == 256, "four cache lines per node");
 // The defaults are what the tracer builds with (Geometry::Build), so that the BVH's tests test
 // the tree that renders.
 struct BvhBuildOptions {
-    int bins = 32;                // SAH candidate planes per axis are bins - 1
-    int maxLeafPrimitives = 8;    // a larger node is always split
-    float traversalCost = 3.0f;   // of visiting a node, relative to one primitive test
+    int bins = 32;               // SAH candidate planes per axis are bins - 1
+    int maxLeafPrimitives = 8;   // a larger node is always split
+    float traversalCost = 3.0f;  // of visiting a node, relative to one primitive test
 };
 
 class Bvh {
@@ -173,7 +173,7 @@ private:
 #if RAYFARM_BVH_AVX
     template <bool kAnyHit, typename LeafFunction>
     [[gnu::target("avx"), gnu::flatten]] bool TraverseAvx(const Ray& ray, float& tMax,
-                                                         LeafFunction&& leaf) const;
+                                                          LeafFunction&& leaf) const;
     template <typename LeafA, typename LeafB>
     [[gnu::target("avx"), gnu::flatten]] void TraversePairAvx(const Ray& a, float& tMaxA,
                                                               LeafA& leafA, const Ray& b,
@@ -237,7 +237,9 @@ struct Lanes {
     Lanes() = default;
     explicit Lanes(float x) : v{x, x, x, x} {}
     static Lanes Load(const float* p) { return Lanes{{p[0], p[1], p[2], p[3]}}; }
-    void Store(float* p) const { for (int i = 0; i < 4; ++i) p[i] = v[i]; }
+    void Store(float* p) const {
+        for (int i = 0; i < 4; ++i) p[i] = v[i];
+    }
     friend Lanes operator-(Lanes a, Lanes b) {
         for (int i = 0; i < 4; ++i) a.v[i] -= b.v[i];
         return a;
@@ -291,9 +293,15 @@ struct SseBoxes {
         Lanes ox, oy, oz, ix, iy, iz;
         int nearX, nearY, nearZ;
         explicit Ray4(const SlabRay& r)
-            : ox(r.origin.x), oy(r.origin.y), oz(r.origin.z),
-              ix(r.invDirection.x), iy(r.invDirection.y), iz(r.invDirection.z),
-              nearX(r.nearX), nearY(r.nearY), nearZ(r.nearZ) {}
+            : ox(r.origin.x),
+              oy(r.origin.y),
+              oz(r.origin.z),
+              ix(r.invDirection.x),
+              iy(r.invDirection.y),
+              iz(r.invDirection.z),
+              nearX(r.nearX),
+              nearY(r.nearY),
+              nearZ(r.nearZ) {}
     };
     using RayData = Ray4;
 
@@ -302,13 +310,13 @@ struct SseBoxes {
         uint32_t mask = 0;
         for (int group = 0; group < kBvhWidth; group += 4) {
             const auto plane = [&](int p) { return Lanes::Load(&node.planes[p][group]); };
-            const Lanes t0 = Max((plane(r.nearZ) - r.oz) * r.iz,
-                                 Max((plane(r.nearY) - r.oy) * r.iy,
-                                     Max((plane(r.nearX) - r.ox) * r.ix, zero)));
-            const Lanes t1 = Min((plane(9 - r.nearZ) - r.oz) * r.iz * farScale,
-                                 Min((plane(5 - r.nearY) - r.oy) * r.iy * farScale,
-                                     Min((plane(1 - r.nearX) - r.ox) * r.ix * farScale,
-                                         tMaxLanes)));
+            const Lanes t0 =
+                Max((plane(r.nearZ) - r.oz) * r.iz,
+                    Max((plane(r.nearY) - r.oy) * r.iy, Max((plane(r.nearX) - r.ox) * r.ix, zero)));
+            const Lanes t1 =
+                Min((plane(9 - r.nearZ) - r.oz) * r.iz * farScale,
+                    Min((plane(5 - r.nearY) - r.oy) * r.iy * farScale,
+                        Min((plane(1 - r.nearX) - r.ox) * r.ix * farScale, tMaxLanes)));
             mask |= LessEqualMask(t0, t1) << group;
             t0.Store(&tEntry[group]);
         }
@@ -324,10 +332,15 @@ struct AvxBoxes {
         __m256 ox, oy, oz, ix, iy, iz;
         int nearX, nearY, nearZ;
         [[gnu::target("avx")]] explicit Ray8(const SlabRay& r)
-            : ox(_mm256_set1_ps(r.origin.x)), oy(_mm256_set1_ps(r.origin.y)),
-              oz(_mm256_set1_ps(r.origin.z)), ix(_mm256_set1_ps(r.invDirection.x)),
-              iy(_mm256_set1_ps(r.invDirection.y)), iz(_mm256_set1_ps(r.invDirection.z)),
-              nearX(r.nearX), nearY(r.nearY), nearZ(r.nearZ) {}
+            : ox(_mm256_set1_ps(r.origin.x)),
+              oy(_mm256_set1_ps(r.origin.y)),
+              oz(_mm256_set1_ps(r.origin.z)),
+              ix(_mm256_set1_ps(r.invDirection.x)),
+              iy(_mm256_set1_ps(r.invDirection.y)),
+              iz(_mm256_set1_ps(r.invDirection.z)),
+              nearX(r.nearX),
+              nearY(r.nearY),
+              nearZ(r.nearZ) {}
     };
     using RayData = Ray8;
 
@@ -337,21 +350,21 @@ struct AvxBoxes {
         return _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(plane), o), inv);
     }
 
-    [[gnu::target("avx")]] static uint32_t Enter(const WideBvhNode& node, const Ray8& r,
-                                                 float tMax, float* tEntry) {
+    [[gnu::target("avx")]] static uint32_t Enter(const WideBvhNode& node, const Ray8& r, float tMax,
+                                                 float* tEntry) {
         static_assert(kBvhWidth == 8);
         const __m256 farScale = _mm256_set1_ps(kSlabFarScale);
         const __m256 t0 = _mm256_max_ps(
             Slab(node.planes[r.nearZ], r.oz, r.iz),
-            _mm256_max_ps(Slab(node.planes[r.nearY], r.oy, r.iy),
-                          _mm256_max_ps(Slab(node.planes[r.nearX], r.ox, r.ix),
-                                        _mm256_setzero_ps())));
+            _mm256_max_ps(
+                Slab(node.planes[r.nearY], r.oy, r.iy),
+                _mm256_max_ps(Slab(node.planes[r.nearX], r.ox, r.ix), _mm256_setzero_ps())));
         const __m256 t1 = _mm256_min_ps(
             _mm256_mul_ps(Slab(node.planes[9 - r.nearZ], r.oz, r.iz), farScale),
-            _mm256_min_ps(_mm256_mul_ps(Slab(node.planes[5 - r.nearY], r.oy, r.iy), farScale),
-                          _mm256_min_ps(_mm256_mul_ps(Slab(node.planes[1 - r.nearX], r.ox, r.ix),
-                                                      farScale),
-                                        _mm256_set1_ps(tMax))));
+            _mm256_min_ps(
+                _mm256_mul_ps(Slab(node.planes[5 - r.nearY], r.oy, r.iy), farScale),
+                _mm256_min_ps(_mm256_mul_ps(Slab(node.planes[1 - r.nearX], r.ox, r.ix), farScale),
+                              _mm256_set1_ps(tMax))));
         _mm256_store_ps(tEntry, t0);
         return uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OQ)));
     }

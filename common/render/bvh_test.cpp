@@ -1,5 +1,5 @@
-#include "common/render/test_random.h"
 #include "common/render/bvh.h"
+#include "common/render/test_random.h"
 #include "common/render/traversal_simd.h"
 #include "common/render/triangle4.h"
 
@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -224,36 +224,37 @@ std::vector<TraversalSimd> SimdKinds() {
 void ExpectTraversalIsConservative(const Bvh& tree, const std::vector<Bounds3>& boxes,
                                    const std::vector<uint32_t>& order, uint64_t seed,
                                    const Bounds3& region) {
-  for (const TraversalSimd simd : SimdKinds()) {
-    SCOPED_TRACE(TraversalSimdName(simd));
-    Bvh bvh = tree;
-    bvh.SetSimd(simd);
-    TestRandom random(seed);
-    for (int i = 0; i < 500; ++i) {
-        Vec3 origin;
-        for (int axis = 0; axis < 3; ++axis) {
-            origin[axis] = random.Uniform(region.lower[axis], region.upper[axis]);
-        }
-        Vec3 direction = random.UnitVector();
-        if (i % 10 == 0) {  // along an axis: two inverse components are infinite
-            direction = Vec3(0.0f);
-            direction[i % 3] = i % 20 ? 1.0f : -1.0f;
-        }
-        const Ray ray{origin, direction};
-        std::vector<char> visited(boxes.size(), 0);
-        float tMax = kInfinity;
-        const bool stopped = bvh.Traverse(ray, tMax, [&](uint32_t first, uint32_t count, float&) {
-            for (uint32_t k = first; k < first + count; ++k) visited[order[k]] = 1;
-            return false;
-        });
-        EXPECT_FALSE(stopped);
-        for (size_t k = 0; k < boxes.size(); ++k) {
-            if (RayMeetsBox(ray, boxes[k])) {
-                EXPECT_TRUE(visited[k]) << "ray " << i << " box " << k;
+    for (const TraversalSimd simd : SimdKinds()) {
+        SCOPED_TRACE(TraversalSimdName(simd));
+        Bvh bvh = tree;
+        bvh.SetSimd(simd);
+        TestRandom random(seed);
+        for (int i = 0; i < 500; ++i) {
+            Vec3 origin;
+            for (int axis = 0; axis < 3; ++axis) {
+                origin[axis] = random.Uniform(region.lower[axis], region.upper[axis]);
+            }
+            Vec3 direction = random.UnitVector();
+            if (i % 10 == 0) {  // along an axis: two inverse components are infinite
+                direction = Vec3(0.0f);
+                direction[i % 3] = i % 20 ? 1.0f : -1.0f;
+            }
+            const Ray ray{origin, direction};
+            std::vector<char> visited(boxes.size(), 0);
+            float tMax = kInfinity;
+            const bool stopped =
+                bvh.Traverse(ray, tMax, [&](uint32_t first, uint32_t count, float&) {
+                    for (uint32_t k = first; k < first + count; ++k) visited[order[k]] = 1;
+                    return false;
+                });
+            EXPECT_FALSE(stopped);
+            for (size_t k = 0; k < boxes.size(); ++k) {
+                if (RayMeetsBox(ray, boxes[k])) {
+                    EXPECT_TRUE(visited[k]) << "ray " << i << " box " << k;
+                }
             }
         }
     }
-  }
 }
 
 // Boxes of up to 3 units around random centres in [-10, 10]^3, overlapping a lot.
@@ -322,8 +323,7 @@ TEST(Bvh, SseAndAvxNodeTestsVisitTheSameLeavesInTheSameOrder) {
             if (corner == origin) continue;
             direction = glm::normalize(corner - origin);
         }
-        const Ray ray{origin, direction,
-                      i % 4 == 0 ? random.Uniform(1, 30) : kInfinity};
+        const Ray ray{origin, direction, i % 4 == 0 ? random.Uniform(1, 30) : kInfinity};
         for (const bool anyHit : {false, true}) {
             const std::vector<LeafVisit> sse = walk(TraversalSimd::kSse, ray, anyHit);
             ASSERT_TRUE(sse == walk(TraversalSimd::kAvx, ray, anyHit)) << "ray " << i;
@@ -585,7 +585,8 @@ TEST(Bvh, DISABLED_MillionTrianglesPerformance) {
     uint64_t cameraHits = 0;
     for (int y = 0; y < kSide; ++y) {
         for (int x = 0; x < kSide; ++x) {
-            const Vec3 film((float(x) + 0.5f) / kSide - 0.5f, 0.5f - (float(y) + 0.5f) / kSide, -1.0f);
+            const Vec3 film((float(x) + 0.5f) / kSide - 0.5f, 0.5f - (float(y) + 0.5f) / kSide,
+                            -1.0f);
             SurfaceHit hit;
             cameraHits += g.Intersect({Vec3(0, 0, 3), glm::normalize(film)}, hit) ? 1 : 0;
         }

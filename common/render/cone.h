@@ -61,8 +61,8 @@ inline Bounds3 ConeBounds(const ConeShape& s) {
 // Its discriminant b^2 - a c equals |ro qd - k zd qo|^2 - |qo x qd|^2 exactly (Lagrange's
 // identity), which we use instead: like the sphere form of Haines et al. it avoids subtracting
 // the large b^2 and a c of a ray far from the cone. Roots come from q / a and c / q.
-inline bool IntersectCone(const ConeShape& s, const Vec3& origin, const Vec3& direction,
-                          float tMax, float& tHit) {
+inline bool IntersectCone(const ConeShape& s, const Vec3& origin, const Vec3& direction, float tMax,
+                          float& tHit) {
     if (!(s.length > 0.0f)) return false;
     const float k = s.Slope();
     const Vec3 f = origin - s.base;

@@ -72,9 +72,8 @@ TEST(Filter, ReconstructionIsNormalisedEverywhereIncludingImageEdges) {
 TEST(Filter, BoxAveragesOnlyThePixelsOwnSamples) {
     Filter f(FilterKind::kBox, 2, 0.5f);
     // Sub-pixel cells of pixel (1, 0) hold 1, every other cell 0.
-    Color c = ReconstructPixel(f, 1, 0, 3, 1, [](int sx, int) {
-        return Color(sx / 2 == 1 ? 1.0f : 0.0f);
-    });
+    Color c = ReconstructPixel(f, 1, 0, 3, 1,
+                               [](int sx, int) { return Color(sx / 2 == 1 ? 1.0f : 0.0f); });
     EXPECT_FLOAT_EQ(c.x, 1.0f);
 }
 

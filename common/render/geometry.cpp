@@ -22,8 +22,8 @@ void Geometry::AddSphere(const Vec3& center, float radius, uint32_t material) {
     impl_->sphereMaterials.push_back(material);
 }
 
-void Geometry::AddPlane(const Vec3& point, const Vec3& normal, const Vec3& uAxis,
-                        const Vec3& vAxis, uint32_t material) {
+void Geometry::AddPlane(const Vec3& point, const Vec3& normal, const Vec3& uAxis, const Vec3& vAxis,
+                        uint32_t material) {
     RAYFARM_CHECK(!impl_->built);
     impl_->planes.push_back({point, normal, uAxis, vAxis});
     impl_->planeMaterials.push_back(material);

@@ -26,10 +26,10 @@ struct SurfaceHit {
 };
 
 struct GeometryStats {
-    size_t primitives = 0;   // bounded primitives in the BVH (planes excluded)
+    size_t primitives = 0;  // bounded primitives in the BVH (planes excluded)
     size_t planes = 0;
     size_t bvhNodes = 0;
-    size_t bvhBytes = 0;     // nodes + primitive index arrays + primitive data
+    size_t bvhBytes = 0;  // nodes + primitive index arrays + primitive data
     double buildSeconds = 0;
     const char* traversalSimd = "";  // "avx" or "sse": the node test this process uses
     // Of a whole World (WorldGeometryStats): the see-through primitives it keeps in a second

@@ -15,7 +15,9 @@
 namespace rayfarm::render {
 namespace {
 
-bool IsFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool IsFinite(const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 bool IsFinite(const Bounds3& b) { return IsFinite(b.lower) && IsFinite(b.upper); }
 
@@ -30,7 +32,6 @@ bool HasArea(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
 }
 
 }  // namespace
-
 
 void Geometry::Impl::FillOpaqueMasks() {
     const auto opaque = [&](Kind kind, uint32_t index) {
@@ -162,7 +163,8 @@ uint32_t Geometry::Impl::AppendSphereBlocks(const LeafOrder& leaves, uint32_t fi
 
 uint32_t Geometry::Impl::AppendRecords(const LeafOrder& leaves, uint32_t first, uint32_t count) {
     const uint32_t reference = uint32_t(records.size());
-    for (uint32_t i = first; i < first + count; ++i) records.push_back(RecordOf(leaves.TaggedAt(i)));
+    for (uint32_t i = first; i < first + count; ++i)
+        records.push_back(RecordOf(leaves.TaggedAt(i)));
     return reference;
 }
 

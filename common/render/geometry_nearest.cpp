@@ -9,7 +9,6 @@
 
 namespace rayfarm::render {
 
-
 void Geometry::Impl::FillTriangleHit(uint32_t triangle, const TriangleHit& th, const Ray& ray,
                                      SurfaceHit& hit) const {
     const Mesh& mesh = MeshOf(triangle);
@@ -25,17 +24,17 @@ void Geometry::Impl::FillTriangleHit(uint32_t triangle, const TriangleHit& th, c
     hit.geometricNormal = ng;
     hit.shadingNormal = ng;
     if (!mesh.normals.empty()) {
-        const Vec3 n = th.b0 * mesh.normals[v[0]] + th.b1 * mesh.normals[v[1]] +
-                       th.b2 * mesh.normals[v[2]];
+        const Vec3 n =
+            th.b0 * mesh.normals[v[0]] + th.b1 * mesh.normals[v[1]] + th.b2 * mesh.normals[v[2]];
         const float length = glm::length(n);
         if (length > 0.0f && std::isfinite(length)) {
             const Vec3 unit = n / length;
             hit.shadingNormal = glm::dot(unit, ng) < 0.0f ? -unit : unit;
         }
     }
-    hit.uv = mesh.uvs.empty() ? Vec2(th.b1, th.b2)
-                              : th.b0 * mesh.uvs[v[0]] + th.b1 * mesh.uvs[v[1]] +
-                                    th.b2 * mesh.uvs[v[2]];
+    hit.uv = mesh.uvs.empty()
+                 ? Vec2(th.b1, th.b2)
+                 : th.b0 * mesh.uvs[v[0]] + th.b1 * mesh.uvs[v[1]] + th.b2 * mesh.uvs[v[2]];
     hit.material = mesh.material;
     hit.primitive = uint32_t(spheres.size()) + triangle;
 }

@@ -23,8 +23,7 @@ bool Geometry::Impl::EntersOwnBox(const Ray& ray, const Bounds3& box) {
     node.upper = box.upper;
     const Vec3 invDirection = 1.0f / ray.direction;
     const uint32_t negative = (invDirection.x < 0.0f ? 1u : 0u) |
-                              (invDirection.y < 0.0f ? 2u : 0u) |
-                              (invDirection.z < 0.0f ? 4u : 0u);
+                              (invDirection.y < 0.0f ? 2u : 0u) | (invDirection.z < 0.0f ? 4u : 0u);
     return detail::EntersBox(node, ray.origin, invDirection, negative, ray.tMax);
 }
 

@@ -1,5 +1,5 @@
-#include "common/render/test_random.h"
 #include "common/render/geometry.h"
+#include "common/render/test_random.h"
 
 #include <gtest/gtest.h>
 
@@ -18,7 +18,9 @@ Ray MakeRay(Vec3 origin, Vec3 direction, float tMax = kInfinity) {
     return {origin, glm::normalize(direction), tMax};
 }
 
-bool IsFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool IsFinite(const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 using test::TestRandom;
 
@@ -168,7 +170,7 @@ TEST(Plane, ParallelRaysMissWithoutNan) {
     EXPECT_FALSE(g.Intersect(MakeRay({0, 0, 0}, {1, 0, 0}), hit));
     EXPECT_FALSE(g.Intersect(MakeRay({0, -1, 0}, {0, 0, 1}), hit));  // lying in the plane
     EXPECT_FALSE(g.Occluded(MakeRay({0, -1, 0}, {0, 0, 1})));
-    EXPECT_FALSE(g.Intersect(MakeRay({0, 0, 0}, {0, 1, 0}), hit));   // pointing away
+    EXPECT_FALSE(g.Intersect(MakeRay({0, 0, 0}, {0, 1, 0}), hit));  // pointing away
 }
 
 TEST(Plane, HitFromBehindKeepsItsOwnNormal) {
@@ -222,11 +224,12 @@ TEST(Triangle, MissesJustOutsideEdges) {
 
 TEST(Triangle, DegenerateTrianglesNeverHitAndKeepIdsStable) {
     Geometry g;
-    g.AddMesh({{0, 0, -2}, {1, 0, -2}, {2, 0, -2}, {0, 1, -2}, {5, 5, 5}},
-              {}, {}, {0, 1, 2,  /* collinear */
-                       0, 0, 3,  /* repeated vertex */
-                       4, 4, 4,  /* a point */
-                       0, 1, 3}, 0);
+    g.AddMesh({{0, 0, -2}, {1, 0, -2}, {2, 0, -2}, {0, 1, -2}, {5, 5, 5}}, {}, {},
+              {0, 1, 2, /* collinear */
+               0, 0, 3, /* repeated vertex */
+               4, 4, 4, /* a point */
+               0, 1, 3},
+              0);
     g.Build();
     TestRandom random(1);
     for (int i = 0; i < 2000; ++i) {
@@ -249,18 +252,31 @@ TEST(Triangle, DegenerateTrianglesNeverHitAndKeepIdsStable) {
 TEST(Triangle, ShadingNormalsAndUvsInterpolate) {
     Geometry g;
     const Vec3 tilted = glm::normalize(Vec3(1, 0, 1));
-    g.AddMesh({{0, 0, -2}, {1, 0, -2}, {0, 1, -2}, {0, 0, -3}, {1, 0, -3}, {0, 1, -3},
-               {0, 0, -4}, {1, 0, -4}, {0, 1, -4}},
-              {{0, 0, 1}, tilted, {0, 0, 1},        // smooth
-               {0, 0, -1}, {0, 0, -1}, {0, 0, -1},  // opposite to the winding: flipped
-               {0, 0, 0}, {1, 0, 0}, {-1, 0, 0}},   // cancel out: geometric normal
+    g.AddMesh({{0, 0, -2},
+               {1, 0, -2},
+               {0, 1, -2},
+               {0, 0, -3},
+               {1, 0, -3},
+               {0, 1, -3},
+               {0, 0, -4},
+               {1, 0, -4},
+               {0, 1, -4}},
+              {{0, 0, 1},
+               tilted,
+               {0, 0, 1},  // smooth
+               {0, 0, -1},
+               {0, 0, -1},
+               {0, 0, -1},  // opposite to the winding: flipped
+               {0, 0, 0},
+               {1, 0, 0},
+               {-1, 0, 0}},  // cancel out: geometric normal
               {{0, 0}, {2, 0}, {0, 4}, {}, {}, {}, {}, {}, {}}, {0, 1, 2, 3, 4, 5, 6, 7, 8}, 0);
     g.Build();
     SurfaceHit hit;
     ASSERT_TRUE(g.Intersect(MakeRay({0.5f, 0.25f, 0}, {0, 0, -1}), hit));
     EXPECT_EQ(hit.primitive, 0u);
-    const Vec3 expected = glm::normalize(0.25f * Vec3(0, 0, 1) + 0.5f * tilted +
-                                         0.25f * Vec3(0, 0, 1));
+    const Vec3 expected =
+        glm::normalize(0.25f * Vec3(0, 0, 1) + 0.5f * tilted + 0.25f * Vec3(0, 0, 1));
     EXPECT_NEAR(hit.shadingNormal.x, expected.x, 1e-6f);
     EXPECT_NEAR(hit.shadingNormal.z, expected.z, 1e-6f);
     EXPECT_NEAR(hit.uv.x, 1.0f, 1e-6f);
@@ -456,10 +472,10 @@ TEST(Cone, BoundsAreTightForATiltedCone) {
 
 TEST(Geometry, TMaxIsHonouredAndExclusive) {
     Geometry g;
-    g.AddSphere({0, 0, -5}, 1, 0);                                       // t = 4 along -z
+    g.AddSphere({0, 0, -5}, 1, 0);                                          // t = 4 along -z
     g.AddMesh({{-1, -1, 6}, {1, -1, 6}, {0, 1, 6}}, {}, {}, {0, 1, 2}, 0);  // t = 6 along +z
-    g.AddCone({-3, 0, 0}, 1, {-3, 0.5f, 0}, 1, 0);                       // t = 2 along -x
-    g.AddPlane({0, -3, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0);          // t = 3 along -y
+    g.AddCone({-3, 0, 0}, 1, {-3, 0.5f, 0}, 1, 0);                          // t = 2 along -x
+    g.AddPlane({0, -3, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, 0);             // t = 3 along -y
     g.Build();
     const struct {
         Vec3 direction;
@@ -497,8 +513,8 @@ TEST(Geometry, PrimitiveIdsAreSpheresTrianglesConesThenPlanes) {
         Ray ray;
         uint32_t id;
     } cases[] = {
-        {MakeRay({0, 0, 0}, {1, 0, 0}), 0},     {MakeRay({0, 0, 0}, {-1, 0, 0}), 1},
-        {MakeRay({0, 0.2f, 0}, {0, 0, 1}), 2},  {MakeRay({0, 0.2f, 0}, {0, 0, -1}), 3},
+        {MakeRay({0, 0, 0}, {1, 0, 0}), 0},         {MakeRay({0, 0, 0}, {-1, 0, 0}), 1},
+        {MakeRay({0, 0.2f, 0}, {0, 0, 1}), 2},      {MakeRay({0, 0.2f, 0}, {0, 0, -1}), 3},
         {MakeRay({0, 0.2f, -1.5f}, {0, 0, -1}), 4}, {MakeRay({0, 0.5f, -30}, {0, 0, 1}), 5},
         {MakeRay({0, 0.5f, -20}, {0, 0, -1}), 5},   {MakeRay({0, 0, 0}, {0, -1, 0}), 6},
     };
@@ -621,8 +637,8 @@ TEST(Geometry, OccludedWithAHintGivesTheSameAnswer) {
     int occluded = 0, sameOccluderAgain = 0;
     for (int i = 0; i < 20000; ++i) {
         // Neighbouring points, as neighbouring samples of an image are, with jumps.
-        const Vec3 p = i % 50 == 0 ? random.InBox(-6, 6) : random.InBox(-6, 6) * 0.02f +
-                                                             Vec3(float(i % 7), -5.5f, 0.0f);
+        const Vec3 p = i % 50 == 0 ? random.InBox(-6, 6)
+                                   : random.InBox(-6, 6) * 0.02f + Vec3(float(i % 7), -5.5f, 0.0f);
         const Vec3 toLight = light - p;
         const float distance = glm::length(toLight);
         const float tMax = i % 4 == 0 ? random.Uniform(0.1f, 1.0f) * distance : distance;

@@ -195,9 +195,9 @@ LightSample SampleSphereLight(const Frame& frame, float cosMax, float distance, 
 }  // namespace
 
 void Integrator::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit,
-                             const Vec3& toViewer, const MaterialData& m, int depth,
-                             uint64_t path, const StratifiedSampler& sampler, RayCounts& rays,
-                             Color& diffuse, Color& specular) const {
+                             const Vec3& toViewer, const MaterialData& m, int depth, uint64_t path,
+                             const StratifiedSampler& sampler, RayCounts& rays, Color& diffuse,
+                             Color& specular) const {
     const LightData& light = world_.lights[li];
     const Vec3& p = hit.position;
     const Vec3 toCenter = light.center - p;
@@ -207,9 +207,9 @@ void Integrator::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit
     // An exact point light (or a point inside the light's sphere): one direction.
     const bool point = light.radius <= 0.0f || distance <= light.radius;
     const int count = point ? 1 : std::max(1, settings_.lightSamples);
-    const float cosMax =
-        point ? 1.0f : std::sqrt(std::max(0.0f, 1.0f - (light.radius * light.radius) /
-                                                           (distance * distance)));
+    const float cosMax = point ? 1.0f
+                               : std::sqrt(std::max(0.0f, 1.0f - (light.radius * light.radius) /
+                                                                     (distance * distance)));
     const Frame frame = Frame::FromAxis(axis);
     // The shadow cache pays where neighbouring samples' shadow rays meet the same
     // blocker: towards one point. Towards points spread over a sphere they seldom do, and a
@@ -222,9 +222,9 @@ void Integrator::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit
     for (int k = 0; k < count; ++k) {
         LightSample sample{axis, distance};
         if (!point) {
-            sample = SampleSphereLight(frame, cosMax, distance, light.radius,
-                                       sampler.Get2D(DecisionId(path, Decision::kLight, li), k,
-                                                     count));
+            sample =
+                SampleSphereLight(frame, cosMax, distance, light.radius,
+                                  sampler.Get2D(DecisionId(path, Decision::kLight, li), k, count));
         }
         const Vec3& l = sample.direction;
         const float cosine = glm::dot(lit, l);
@@ -325,8 +325,8 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
     }
     Color texel(1.0f);
     if (m.texture >= 0) {
-        texel = world_.textures[size_t(m.texture)].Lookup(
-            hit.uv * m.textureScale + m.textureOffset, m.wrap);
+        texel = world_.textures[size_t(m.texture)].Lookup(hit.uv * m.textureScale + m.textureOffset,
+                                                          m.wrap);
     }
     Color color = texel * (m.ka * world_.ambient + m.kd * diffuse) + m.ks * specular;
 

@@ -36,7 +36,7 @@ TEST(Optics, SnellsLawHoldsEnteringAndLeaving) {
 
 TEST(Optics, TotalInternalReflectionPastTheCriticalAngle) {
     const Vec3 up(0, 1, 0);
-    const float eta = 1.5f;  // glass to air
+    const float eta = 1.5f;                                      // glass to air
     const float critical = glm::degrees(std::asin(1.0f / eta));  // 41.8 degrees
     Vec3 t;
     EXPECT_TRUE(Refract(Incident(critical - 1.0f), up, eta, &t));

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <vector>
 
-#include "common/render/test_random.h"
 #include "common/geometry/frame.h"
 #include "common/render/geometry.h"
+#include "common/render/test_random.h"
 #include "common/util/rng.h"
 
 namespace rayfarm::render {

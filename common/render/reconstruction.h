@@ -31,8 +31,10 @@ Color PartialSum(const Filter& filter, int px, int py, int qx, int qy, const Sam
     const int n = filter.samplesPerAxis();
     const int e = filter.extent();
     const int sx0 = px * n - e, sy0 = py * n - e;  // window origin, in cells
-    const int iBegin = std::max(0, qx * n - sx0), iEnd = std::min(filter.windowSide(), (qx + 1) * n - sx0);
-    const int jBegin = std::max(0, qy * n - sy0), jEnd = std::min(filter.windowSide(), (qy + 1) * n - sy0);
+    const int iBegin = std::max(0, qx * n - sx0),
+              iEnd = std::min(filter.windowSide(), (qx + 1) * n - sx0);
+    const int jBegin = std::max(0, qy * n - sy0),
+              jEnd = std::min(filter.windowSide(), (qy + 1) * n - sy0);
     Color sum(0.0f);
     for (int j = jBegin; j < jEnd; ++j) {
         for (int i = iBegin; i < iEnd; ++i) sum += filter.Weight(i, j) * sampleAt(sx0 + i, sy0 + j);
@@ -50,8 +52,10 @@ inline float ClippedWeightSum(const Filter& filter, int px, int py, int width, i
     for (int k = 0; k < kNeighbourhood; ++k) {
         const int qx = px + NeighbourDx(k), qy = py + NeighbourDy(k);
         if (qx < 0 || qy < 0 || qx >= width || qy >= height) continue;
-        const int iBegin = std::max(0, qx * n - sx0), iEnd = std::min(filter.windowSide(), (qx + 1) * n - sx0);
-        const int jBegin = std::max(0, qy * n - sy0), jEnd = std::min(filter.windowSide(), (qy + 1) * n - sy0);
+        const int iBegin = std::max(0, qx * n - sx0),
+                  iEnd = std::min(filter.windowSide(), (qx + 1) * n - sx0);
+        const int jBegin = std::max(0, qy * n - sy0),
+                  jEnd = std::min(filter.windowSide(), (qy + 1) * n - sy0);
         float part = 0.0f;
         for (int j = jBegin; j < jEnd; ++j) {
             for (int i = iBegin; i < iEnd; ++i) part += filter.Weight(i, j);

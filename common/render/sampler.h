@@ -28,8 +28,8 @@ public:
 
     // The jitter of the camera sample inside its own sub-pixel cell, in [0, 1)^2.
     Vec2 PixelJitter() const {
-        util::Uniform2 u =
-            util::ToUniform2(util::HashKeyOfPixel(pixelHash_, sample_, uint64_t(Decision::kPixelJitter), 0));
+        util::Uniform2 u = util::ToUniform2(
+            util::HashKeyOfPixel(pixelHash_, sample_, uint64_t(Decision::kPixelJitter), 0));
         return {u.u, u.v};
     }
 

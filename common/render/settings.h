@@ -22,7 +22,7 @@ struct RenderSettings {
     int maxDepth = settings::kMaxDepth.byDefault;  // longest ray tree, the eye ray being depth 1
     // shadow rays per spherical light per camera sample
     int lightSamples = settings::kLightSamples.byDefault;
-    FilterKind filter = FilterKind::kGaussian;  // settings::kFilter.byDefault
+    FilterKind filter = FilterKind::kGaussian;             // settings::kFilter.byDefault
     float filterSigma = settings::kFilterSigma.byDefault;  // Gaussian standard deviation, pixels
     // secondary rays weighted less than this are skipped
     float minContribution = settings::kMinContribution.byDefault;

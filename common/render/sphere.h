@@ -66,8 +66,7 @@ struct SphereSurface {
 // which removes most of the error o + t d accumulated along the ray. uv: u is the longitude
 // atan2(z, x) / 2pi in [0, 1), v the polar angle from +y over pi in [0, 1] (0 at the top);
 // without `withUv` it is left 0, which saves an atan2 and an acos where no texture reads it.
-inline SphereSurface SphereSurfaceAt(const SphereShape& s, const Vec3& pHit,
-                                     bool withUv = true) {
+inline SphereSurface SphereSurfaceAt(const SphereShape& s, const Vec3& pHit, bool withUv = true) {
     constexpr float kInvPi = 0.318309886183790671538f;
     constexpr float kInv2Pi = 0.159154943091895335769f;
     Vec3 n = pHit - s.center;

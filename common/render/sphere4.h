@@ -63,8 +63,7 @@ struct SphereRay4 {
 #if defined(__SSE2__)
     // glm::dot(p, q) is (p.x q.x + p.y q.y) + p.z q.z.
     const auto dot = [](__m128 px, __m128 py, __m128 pz, __m128 qx, __m128 qy, __m128 qz) {
-        return _mm_add_ps(_mm_add_ps(_mm_mul_ps(px, qx), _mm_mul_ps(py, qy)),
-                          _mm_mul_ps(pz, qz));
+        return _mm_add_ps(_mm_add_ps(_mm_mul_ps(px, qx), _mm_mul_ps(py, qy)), _mm_mul_ps(pz, qz));
     };
     const __m128 fx = _mm_sub_ps(r.ox, _mm_load_ps(block.center[0]));
     const __m128 fy = _mm_sub_ps(r.oy, _mm_load_ps(block.center[1]));

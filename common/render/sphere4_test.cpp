@@ -39,8 +39,10 @@ TEST(Sphere4, FindsWhatTheScalarLoopFinds) {
         if (round % 5 == 0) origin = aim.center + 0.5f * aim.radius * random.UnitVector();
         Vec3 direction;
         switch (round % 3) {
-            case 0: direction = aim.center - origin; break;  // through the centre
-            case 1: {                                          // close to the rim
+            case 0:
+                direction = aim.center - origin;
+                break;  // through the centre
+            case 1: {   // close to the rim
                 const Vec3 toCenter = aim.center - origin;
                 Vec3 side = glm::cross(toCenter, random.UnitVector());
                 const float sideLength = glm::length(side);
@@ -49,7 +51,8 @@ TEST(Sphere4, FindsWhatTheScalarLoopFinds) {
                 direction = toCenter + side;
                 break;
             }
-            default: direction = random.InBox(-1, 1) * random.Uniform(0.1f, 10.0f);
+            default:
+                direction = random.InBox(-1, 1) * random.Uniform(0.1f, 10.0f);
         }
         if (!(glm::dot(direction, direction) > 0.0f)) continue;
         const Ray ray{origin, direction};

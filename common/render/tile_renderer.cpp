@@ -58,14 +58,14 @@ TileResult TileRenderer::Render(int tileIndex) {
     for (int py = r.y0; py < r.y1; ++py) {
         for (int px = r.x0; px < r.x1; ++px) {
             if (layout_.IsInterior(r, px, py)) {
-                result.interiorPixels.push_back(ReconstructPixel(
-                    filter_, px, py, settings_.width, settings_.height, sampleAt));
+                result.interiorPixels.push_back(
+                    ReconstructPixel(filter_, px, py, settings_.width, settings_.height, sampleAt));
             }
         }
     }
     layout_.ForEachBorderPartial(r, [&](int px, int py, int k) {
-        result.borderPartials.push_back(PartialSum(filter_, px, py, px + NeighbourDx(k),
-                                                   py + NeighbourDy(k), sampleAt));
+        result.borderPartials.push_back(
+            PartialSum(filter_, px, py, px + NeighbourDx(k), py + NeighbourDy(k), sampleAt));
     });
     result.seconds = clock.Seconds();
     return result;

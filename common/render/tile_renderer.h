@@ -10,11 +10,11 @@
 namespace rayfarm::render {
 
 // Traces every camera sample of a tile, reconstructs the pixels the tile can finish alone and
-// returns, for the rest, the partial sums of its own samples (see FrameLayout). One per thread: it reuses a scratch
-// buffer from tile to tile, so the sample loop allocates nothing.
-// What rendering a tile of `settings` holds in memory, for the frame's largest tile, in bytes:
-// a worker weighs a job with it before accepting, so a tile it cannot afford is refused
-// instead of ending in std::bad_alloc. Upper bounds, exact for the sample grid.
+// returns, for the rest, the partial sums of its own samples (see FrameLayout). One per thread: it
+// reuses a scratch buffer from tile to tile, so the sample loop allocates nothing. What rendering a
+// tile of `settings` holds in memory, for the frame's largest tile, in bytes: a worker weighs a job
+// with it before accepting, so a tile it cannot afford is refused instead of ending in
+// std::bad_alloc. Upper bounds, exact for the sample grid.
 struct TileMemory {
     uint64_t sampleGridBytes = 0;  // the sub-pixel grid, kept by the TileRenderer across tiles
     uint64_t resultBytes = 0;      // the TileResult's interior pixels and partial sums
@@ -36,7 +36,7 @@ private:
     Integrator integrator_;
     Filter filter_;
     FrameLayout layout_;
-    std::vector<Color> samples_;  // the tile's sub-pixel grid, row-major
+    std::vector<Color> samples_;       // the tile's sub-pixel grid, row-major
     std::vector<Color> pixelSamples_;  // one pixel's samples, as the integrator returns them
 };
 

@@ -20,7 +20,7 @@ namespace rayfarm::render {
 // The per-ray part of the test, computed once per ray.
 struct TriangleRay {
     Vec3 origin;
-    int kx = 0, ky = 1, kz = 2;  // kz: the dominant axis of the direction
+    int kx = 0, ky = 1, kz = 2;    // kz: the dominant axis of the direction
     float sx = 0, sy = 0, sz = 1;  // the shear
 
     TriangleRay() = default;
@@ -54,8 +54,9 @@ inline Bounds3 TriangleBounds(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
 
 // A hit with t in (0, tMax); false otherwise. Both sides are hit. A degenerate (zero-area, as
 // seen along the ray) triangle has determinant 0 and is never hit; no division by it happens.
-[[gnu::always_inline]] inline bool IntersectTriangle(const TriangleRay& ray, const Vec3& p0, const Vec3& p1,
-                              const Vec3& p2, float tMax, TriangleHit& hit) {
+[[gnu::always_inline]] inline bool IntersectTriangle(const TriangleRay& ray, const Vec3& p0,
+                                                     const Vec3& p1, const Vec3& p2, float tMax,
+                                                     TriangleHit& hit) {
     // Plain arrays: indexing a glm vector by a variable goes through a switch.
     const float a[3] = {p0.x - ray.origin.x, p0.y - ray.origin.y, p0.z - ray.origin.z};
     const float b[3] = {p1.x - ray.origin.x, p1.y - ray.origin.y, p1.z - ray.origin.z};

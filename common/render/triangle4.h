@@ -24,7 +24,7 @@
 namespace rayfarm::render {
 
 struct alignas(16) TriangleBlock {
-    float p[3][3][4];  // [vertex][axis][lane]
+    float p[3][3][4];      // [vertex][axis][lane]
     uint32_t triangle[4];  // index among all triangles; unused lanes are never reported
 
     Vec3 Vertex(int vertex, int lane) const {
@@ -67,9 +67,8 @@ struct alignas(16) TriangleLanes {
 // Long on purpose: one straight run of vector steps that mirrors the scalar test line for line
 // (the order of operations is what keeps the two bit-identical), with its scalar fallback.
 [[gnu::always_inline]] inline uint32_t EvaluateTriangleBlock(const TriangleRay4& r,
-                                                             const TriangleBlock& block,
-                                                             int lanes, float tMax,
-                                                             TriangleLanes& out) {
+                                                             const TriangleBlock& block, int lanes,
+                                                             float tMax, TriangleLanes& out) {
     const uint32_t laneMask = (1u << lanes) - 1u;
 #if defined(__SSE2__)
     const int kx = r.ray.kx, ky = r.ray.ky, kz = r.ray.kz;
@@ -91,12 +90,12 @@ struct alignas(16) TriangleLanes {
     const __m128 w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
 
     const __m128 zero = _mm_setzero_ps();
-    const __m128 anyZero = _mm_or_ps(_mm_cmpeq_ps(u, zero),
-                                     _mm_or_ps(_mm_cmpeq_ps(v, zero), _mm_cmpeq_ps(w, zero)));
-    const __m128 anyNegative = _mm_or_ps(_mm_cmplt_ps(u, zero),
-                                         _mm_or_ps(_mm_cmplt_ps(v, zero), _mm_cmplt_ps(w, zero)));
-    const __m128 anyPositive = _mm_or_ps(_mm_cmpgt_ps(u, zero),
-                                         _mm_or_ps(_mm_cmpgt_ps(v, zero), _mm_cmpgt_ps(w, zero)));
+    const __m128 anyZero =
+        _mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_or_ps(_mm_cmpeq_ps(v, zero), _mm_cmpeq_ps(w, zero)));
+    const __m128 anyNegative =
+        _mm_or_ps(_mm_cmplt_ps(u, zero), _mm_or_ps(_mm_cmplt_ps(v, zero), _mm_cmplt_ps(w, zero)));
+    const __m128 anyPositive =
+        _mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_or_ps(_mm_cmpgt_ps(v, zero), _mm_cmpgt_ps(w, zero)));
     const __m128 det = _mm_add_ps(_mm_add_ps(u, v), w);
     const __m128 tScaled = _mm_add_ps(
         _mm_add_ps(_mm_mul_ps(u, _mm_mul_ps(r.sz, aZ)), _mm_mul_ps(v, _mm_mul_ps(r.sz, bZ))),
@@ -107,10 +106,10 @@ struct alignas(16) TriangleLanes {
         _mm_or_ps(_mm_cmpge_ps(tScaled, zero), _mm_cmple_ps(tScaled, tMaxDet));
     const __m128 rejectPositive =
         _mm_or_ps(_mm_cmple_ps(tScaled, zero), _mm_cmpge_ps(tScaled, tMaxDet));
-    const __m128 reject = _mm_or_ps(
-        _mm_or_ps(_mm_and_ps(anyNegative, anyPositive), _mm_cmpeq_ps(det, zero)),
-        _mm_or_ps(_mm_and_ps(negativeDet, rejectNegative),
-                  _mm_andnot_ps(negativeDet, rejectPositive)));
+    const __m128 reject =
+        _mm_or_ps(_mm_or_ps(_mm_and_ps(anyNegative, anyPositive), _mm_cmpeq_ps(det, zero)),
+                  _mm_or_ps(_mm_and_ps(negativeDet, rejectNegative),
+                            _mm_andnot_ps(negativeDet, rejectPositive)));
     const uint32_t zeroLanes = uint32_t(_mm_movemask_ps(anyZero)) & laneMask;
     const uint32_t kept = ~uint32_t(_mm_movemask_ps(reject)) & laneMask;
     out.candidates = zeroLanes | kept;

@@ -47,8 +47,9 @@ TEST(Triangle4, FindsWhatTheScalarLoopFinds) {
         const Vec3 origin = onGrid ? glm::floor(random.InBox(-4, 4)) : random.InBox(-2, 2);
         const Vec3& aim = corners[round % 4][round % 3];
         const Vec3& other = corners[round % 4][(round + 1) % 3];
-        Vec3 target = round % 3 == 0 ? aim : round % 3 == 1 ? 0.5f * (aim + other)
-                                                             : random.InBox(-1, 1);
+        Vec3 target = round % 3 == 0   ? aim
+                      : round % 3 == 1 ? 0.5f * (aim + other)
+                                       : random.InBox(-1, 1);
         Vec3 direction = target - origin;
         if (round % 7 == 0) direction = Vec3(0, 0, round % 2 ? 1.0f : -1.0f);
         if (glm::dot(direction, direction) == 0.0f) continue;

@@ -49,7 +49,7 @@ struct World {
     std::vector<LightData> lights;
     Color background{0.0f};
     Color ambient{0.0f};
-    CameraDescription camera;  // in render space: eye at the origin
+    CameraDescription camera;          // in render space: eye at the origin
     Vec3d renderFromWorldOffset{0.0};  // world position of the render-space origin
 
     World() = default;

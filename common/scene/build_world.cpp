@@ -16,7 +16,9 @@ using render::World;
 
 Vec3 ToRender(const Vec3d& worldPoint, const Vec3d& origin) { return Vec3(worldPoint - origin); }
 
-bool Finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool Finite(const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 // The parser rejects numbers beyond the float range, but a difference of two of them (a point
 // relative to the eye) can still overflow single precision; no infinity may reach the tracer.
@@ -180,8 +182,7 @@ public:
 
 private:
     bool SeeThrough(uint32_t material) {
-        const bool yes =
-            material < seeThroughByMaterial_.size() && seeThroughByMaterial_[material];
+        const bool yes = material < seeThroughByMaterial_.size() && seeThroughByMaterial_[material];
         anySeeThrough_ = anySeeThrough_ || yes;
         return yes;
     }

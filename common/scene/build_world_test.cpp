@@ -158,7 +158,8 @@ TEST(DecodeTexture, DecodesAnEightBitPngToLinearValues) {
 }
 
 TEST(DecodeTexture, ErrorsNameTheTexture) {
-    Expected<render::Texture> texture = DecodeTexture("definitely not a png", "textures/broken.png");
+    Expected<render::Texture> texture =
+        DecodeTexture("definitely not a png", "textures/broken.png");
     ASSERT_FALSE(texture.ok());
     EXPECT_NE(texture.status().message().find("textures/broken.png"), std::string::npos);
 }

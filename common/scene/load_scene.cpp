@@ -34,16 +34,17 @@ Status CheckSomethingToRender(const Scene& scene, const std::string& path) {
         !scene.cones.empty()) {
         return Status::Ok();
     }
-    return Status::Error(path + ": error: the scene has no objects (no sphere, plane, triangle, "
-                                "mesh or cone)" +
+    return Status::Error(path +
+                         ": error: the scene has no objects (no sphere, plane, triangle, "
+                         "mesh or cone)" +
                          (IsDefaultCamera(scene.camera) ? " and no camera" : "") +
                          ": nothing to render");
 }
 
 Expected<Scene> LoadScene(const std::string& path, SceneFormat format, FileSource& files) {
     const std::string resolved = files.Resolve("", path);
-    Expected<Scene> scene = format == SceneFormat::kNff ? ParseNffFile(resolved, files)
-                                                        : ParseSdlFile(resolved, files);
+    Expected<Scene> scene =
+        format == SceneFormat::kNff ? ParseNffFile(resolved, files) : ParseSdlFile(resolved, files);
     if (!scene) return scene;
     RAYFARM_RETURN_IF_ERROR(CheckSomethingToRender(*scene, resolved));
     return scene;

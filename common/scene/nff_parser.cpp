@@ -135,10 +135,10 @@ private:
         if (got.line > entity_.line && (got.AtEnd() || IsDirective(got.text))) {
             std::string message = "this '" + std::string(entity_.text) + "' lacks ";
             message += what;
-            message += got.AtEnd() ? ": the file ends first"
-                                   : ": the next entity, '" + std::string(got.text) +
-                                         "', begins at " + std::to_string(got.line) + ":" +
-                                         std::to_string(got.column);
+            message += got.AtEnd()
+                           ? ": the file ends first"
+                           : ": the next entity, '" + std::string(got.text) + "', begins at " +
+                                 std::to_string(got.line) + ":" + std::to_string(got.column);
             return Fail(entity_, message);
         }
         std::string message = "expected ";
@@ -195,13 +195,12 @@ private:
     }
 
     // A side of the image within the limits the command line and the farm hold it to.
-    Status ReadImageSide(std::string_view what, const settings::Setting<int>& setting,
-                         int& value) {
+    Status ReadImageSide(std::string_view what, const settings::Setting<int>& setting, int& value) {
         NffToken token;
         RAYFARM_RETURN_IF_ERROR(ReadCount(what, setting.min, value, &token));
         if (value > setting.max) {
-            return Unexpected(token, std::string(what) + " (an integer <= " +
-                                         std::to_string(setting.max) + ")");
+            return Unexpected(
+                token, std::string(what) + " (an integer <= " + std::to_string(setting.max) + ")");
         }
         return Status::Ok();
     }
@@ -256,8 +255,8 @@ private:
             return ReadVec3("an 'up' coordinate", Range::kAny, camera.up);
         } else if (&slot == &view.angle) {
             NffToken value;
-            RAYFARM_RETURN_IF_ERROR(ReadNumber("a view angle in degrees", Range::kPositive,
-                                               view.angleDegrees, &value));
+            RAYFARM_RETURN_IF_ERROR(
+                ReadNumber("a view angle in degrees", Range::kPositive, view.angleDegrees, &value));
             if (view.angleDegrees >= 180) {
                 return Unexpected(value, "a view angle in degrees (in (0, 180))");
             }
@@ -274,8 +273,8 @@ private:
             {&view.from, "from"}, {&view.at, "at"}, {&view.up, "up"}, {&view.angle, "angle"}};
         for (const auto& [slot, keyword] : required) {
             if (!slot->has_value()) {
-                return Fail(directive, std::string("this viewpoint 'v' lacks its '") + keyword +
-                                           "' line");
+                return Fail(directive,
+                            std::string("this viewpoint 'v' lacks its '") + keyword + "' line");
             }
         }
         return Status::Ok();
@@ -310,8 +309,8 @@ private:
         scene_.image.height = view.height;
         if (view.width != view.height) {
             const double halfTan = std::tan(glm::radians(view.angleDegrees) * 0.5);
-            camera.verticalFovDegrees = glm::degrees(
-                2.0 * std::atan(halfTan * double(view.height) / double(view.width)));
+            camera.verticalFovDegrees =
+                glm::degrees(2.0 * std::atan(halfTan * double(view.height) / double(view.width)));
         }
     }
 

@@ -95,8 +95,8 @@ Status ReadObj(const std::string& bytes, const std::string& name, ObjData& obj) 
     std::string err;
     std::istringstream in(bytes);
     IgnoreMaterials ignoreMaterials;
-    if (!tinyobj::LoadObj(&obj.attrib, &obj.shapes, &materials, &warn, &err, &in,
-                          &ignoreMaterials, /*triangulate=*/true)) {
+    if (!tinyobj::LoadObj(&obj.attrib, &obj.shapes, &materials, &warn, &err, &in, &ignoreMaterials,
+                          /*triangulate=*/true)) {
         return Fail(name, err.empty() ? "not a valid OBJ file" : OneLine(err));
     }
     obj.positionCount = static_cast<int>(obj.attrib.vertices.size() / 3);

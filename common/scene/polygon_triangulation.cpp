@@ -163,7 +163,7 @@ private:
     const double duplicateDistance2_;
     const double areaTolerance_;
     std::vector<uint32_t>& triangles_;
-    std::vector<uint32_t> ring_;  // indices into points_ of the distinct vertices
+    std::vector<uint32_t> ring_;         // indices into points_ of the distinct vertices
     std::vector<uint32_t> prev_, next_;  // the ring's links, by position in ring_
     size_t remaining_ = 0;
     uint32_t cursor_ = 0;

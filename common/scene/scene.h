@@ -10,9 +10,9 @@
 namespace rayfarm::scene {
 
 // A scene as its file describes it, in double precision and world space: what the SDL and NFF
-// parsers produce and what BuildWorld (build_world.h) turns into something to trace. Every field here
-// has been validated by the parser (finite, in range, references resolved).
-// Every member has a default: GLM's default constructor leaves a vector uninitialised.
+// parsers produce and what BuildWorld (build_world.h) turns into something to trace. Every field
+// here has been validated by the parser (finite, in range, references resolved). Every member has a
+// default: GLM's default constructor leaves a vector uninitialised.
 
 struct Camera {
     Vec3d eye{0, 0, 5};
@@ -23,11 +23,11 @@ struct Camera {
 
 // Settings a scene file may carry; the command line overrides each one.
 struct ImageSettings {
-    std::optional<int> width;            // pixels
-    std::optional<int> height;           // pixels
-    std::optional<int> samples;          // N for an NxN jittered grid per pixel
-    std::optional<int> maxDepth;         // eye ray is depth 1
-    std::optional<int> lightSamples;     // shadow rays per light per camera sample
+    std::optional<int> width;         // pixels
+    std::optional<int> height;        // pixels
+    std::optional<int> samples;       // N for an NxN jittered grid per pixel
+    std::optional<int> maxDepth;      // eye ray is depth 1
+    std::optional<int> lightSamples;  // shadow rays per light per camera sample
 };
 
 enum class TextureWrap { kRepeat, kClamp };
@@ -42,9 +42,9 @@ struct TextureRef {
 
 struct Material {
     std::string name;
-    Vec3d ka{0.1, 0.1, 0.1};   // ambient reflectance
-    Vec3d kd{0.7, 0.7, 0.7};   // diffuse reflectance
-    Vec3d ks{0.0, 0.0, 0.0};   // specular (highlight) reflectance
+    Vec3d ka{0.1, 0.1, 0.1};  // ambient reflectance
+    Vec3d kd{0.7, 0.7, 0.7};  // diffuse reflectance
+    Vec3d ks{0.0, 0.0, 0.0};  // specular (highlight) reflectance
     double phongExponent = 32;
     Vec3d reflectivity{0, 0, 0};  // weight of the (glossy) mirror reflection
     Vec3d transparency{0, 0, 0};  // weight of the (translucent) refraction; lightens shadows

@@ -27,9 +27,10 @@ Expected<Scene> Parse(const std::string& sdl) {
 }
 
 TEST(SdlIncludeNff, MergesTheNffSceneAndKeepsItsMaterialNames) {
-    Expected<Scene> scene = Parse("include \"spd.nff\"\n"
-                                  "image { samples 3 }\n"
-                                  "sphere { center 0 -2 0  radius 0.5  material f1 }\n");
+    Expected<Scene> scene = Parse(
+        "include \"spd.nff\"\n"
+        "image { samples 3 }\n"
+        "sphere { center 0 -2 0  radius 0.5  material f1 }\n");
     ASSERT_TRUE(scene.ok()) << scene.status().message();
     EXPECT_EQ(scene->image.width, 64);
     EXPECT_EQ(scene->image.samples, 3);
@@ -43,8 +44,9 @@ TEST(SdlIncludeNff, MergesTheNffSceneAndKeepsItsMaterialNames) {
 }
 
 TEST(SdlIncludeNff, OverrideAddsSoftShadowsGlossAndTranslucency) {
-    Expected<Scene> scene = Parse("include \"spd.nff\"\n"
-                                  "override { light_radius 0.5  gloss 0.05  translucency 0.1 }\n");
+    Expected<Scene> scene = Parse(
+        "include \"spd.nff\"\n"
+        "override { light_radius 0.5  gloss 0.05  translucency 0.1 }\n");
     ASSERT_TRUE(scene.ok()) << scene.status().message();
     ASSERT_EQ(scene->lights.size(), 1u);
     EXPECT_EQ(scene->lights[0].radius, 0.5);
@@ -65,8 +67,8 @@ TEST(SdlIncludeNff, TheNffCameraCountsAsGivenAtTheInclude) {
 }
 
 TEST(SdlIncludeNff, NffErrorsKeepTheirLocation) {
-    MemoryFileSource files({{"scenes/bad.nff", "s 0 0 0 -1\n"},
-                            {"scenes/top.sdl", "include \"bad.nff\"\n"}});
+    MemoryFileSource files(
+        {{"scenes/bad.nff", "s 0 0 0 -1\n"}, {"scenes/top.sdl", "include \"bad.nff\"\n"}});
     Expected<Scene> scene = ParseSdlFile("scenes/top.sdl", files);
     ASSERT_FALSE(scene.ok());
     EXPECT_NE(scene.status().message().find("scenes/bad.nff:1:"), std::string::npos)

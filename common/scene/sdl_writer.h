@@ -18,7 +18,8 @@ namespace rayfarm::scene {
 // by the parser (a rounding-level change). A material the SDL cannot name (not an
 // identifier, a duplicate, or `default` with non-default values) is written under a
 // generated name `m<index>`. Texture paths are written as stored, so the output must live
-// where they resolve (rayfarm convert rewrites them relative to the file it writes). The caller checks the stream's state for write errors.
+// where they resolve (rayfarm convert rewrites them relative to the file it writes). The caller
+// checks the stream's state for write errors.
 void WriteSdl(const Scene& scene, std::ostream& out);
 
 }  // namespace rayfarm::scene

@@ -49,30 +49,61 @@ struct Choice {
     const char* help;
 };
 
-inline constexpr Setting<int> kWidth{"width", "width", "width", 640, 1, 16384,
-                                     "image width in pixels"};
-inline constexpr Setting<int> kHeight{"height", "height", "height", 480, 1, 16384,
-                                      "image height in pixels"};
-inline constexpr Setting<int> kSamplesPerAxis{
-    "spp", "samples", "samples_per_axis", 4, 1, 64,
-    "N for an NxN jittered grid of samples per pixel"};
-inline constexpr Setting<int> kMaxDepth{"max-depth", "max_depth", "max_depth", 8, 0, 64,
+inline constexpr Setting<int> kWidth{
+    "width", "width", "width", 640, 1, 16384, "image width in pixels"};
+inline constexpr Setting<int> kHeight{
+    "height", "height", "height", 480, 1, 16384, "image height in pixels"};
+inline constexpr Setting<int> kSamplesPerAxis{"spp",
+                                              "samples",
+                                              "samples_per_axis",
+                                              4,
+                                              1,
+                                              64,
+                                              "N for an NxN jittered grid of samples per pixel"};
+inline constexpr Setting<int> kMaxDepth{"max-depth",
+                                        "max_depth",
+                                        "max_depth",
+                                        8,
+                                        0,
+                                        64,
                                         "longest ray tree, the eye ray being depth 1; 0 renders "
                                         "black"};
 inline constexpr Setting<int> kLightSamples{
-    "light-samples", "light_samples", "light_samples", 1, 1, 256,
+    "light-samples",
+    "light_samples",
+    "light_samples",
+    1,
+    1,
+    256,
     "stratified shadow rays per spherical light per sample"};
-inline constexpr Setting<uint64_t> kSeed{"seed", nullptr, "seed", 0, 0,
+inline constexpr Setting<uint64_t> kSeed{"seed",
+                                         nullptr,
+                                         "seed",
+                                         0,
+                                         0,
                                          std::numeric_limits<uint64_t>::max(),
                                          "root of every random number"};
-inline constexpr Setting<int> kTileSize{"tile", nullptr, "tile_size", 32, 1, 4096,
-                                        "tile side in pixels (never changes the image)"};
-inline constexpr Setting<float> kFilterSigma{"sigma", nullptr, "filter_sigma", 0.5f, 0.05f, 4.0f,
+inline constexpr Setting<int> kTileSize{
+    "tile", nullptr, "tile_size", 32, 1, 4096, "tile side in pixels (never changes the image)"};
+inline constexpr Setting<float> kFilterSigma{"sigma",
+                                             nullptr,
+                                             "filter_sigma",
+                                             0.5f,
+                                             0.05f,
+                                             4.0f,
                                              "Gaussian filter standard deviation in pixels"};
 inline constexpr Setting<float> kMinContribution{
-    "min-contribution", nullptr, "min_contribution", 1.0f / 512.0f, 0.0f, 1.0f,
+    "min-contribution",
+    nullptr,
+    "min_contribution",
+    1.0f / 512.0f,
+    0.0f,
+    1.0f,
     "skip reflection/refraction rays whose weight is below this"};
-inline constexpr Choice kFilter{"filter", "filter", {"gaussian", "box"}, "gaussian",
+inline constexpr Choice kFilter{"filter",
+                                "filter",
+                                {"gaussian", "box"},
+                                "gaussian",
                                 "reconstruction filter: gaussian (2-pixel support) or box"};
 
 // The integer settings, for code and tests that treat them all alike.

@@ -4,10 +4,10 @@
 #include <cstdlib>
 
 // Always-on assertion for programming errors (never for bad input: that returns a Status).
-#define RAYFARM_CHECK(cond)                                                                \
-    do {                                                                                   \
-        if (!(cond)) {                                                                     \
+#define RAYFARM_CHECK(cond)                                                               \
+    do {                                                                                  \
+        if (!(cond)) {                                                                    \
             std::fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
-            std::abort();                                                                  \
-        }                                                                                  \
+            std::abort();                                                                 \
+        }                                                                                 \
     } while (false)

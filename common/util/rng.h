@@ -49,9 +49,7 @@ constexpr uint64_t HashKey(const SampleKey& key, uint64_t dimension, uint64_t in
 }
 
 // A float uniformly in [0, 1) from the top 24 bits of a hash.
-constexpr float ToUnitFloat(uint64_t bits) {
-    return float(bits >> 40) * (1.0f / 16777216.0f);
-}
+constexpr float ToUnitFloat(uint64_t bits) { return float(bits >> 40) * (1.0f / 16777216.0f); }
 
 // Two independent uniform floats in [0, 1).
 struct Uniform2 {

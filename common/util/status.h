@@ -32,7 +32,7 @@ private:
 template <typename T>
 class [[nodiscard]] Expected {
 public:
-    Expected(T value) : state_(std::move(value)) {}  // NOLINT: implicit by design
+    Expected(T value) : state_(std::move(value)) {}        // NOLINT: implicit by design
     Expected(Status status) : state_(std::move(status)) {  // NOLINT: implicit by design
         RAYFARM_CHECK(!std::get<Status>(state_).ok());
     }
@@ -63,8 +63,8 @@ private:
 }  // namespace rayfarm
 
 // Returns the Status of `expr` from the enclosing function when it is an error.
-#define RAYFARM_RETURN_IF_ERROR(expr)            \
-    do {                                         \
-        ::rayfarm::Status status_ = (expr);      \
-        if (!status_.ok()) return status_;       \
+#define RAYFARM_RETURN_IF_ERROR(expr)       \
+    do {                                    \
+        ::rayfarm::Status status_ = (expr); \
+        if (!status_.ok()) return status_;  \
     } while (false)

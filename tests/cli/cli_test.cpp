@@ -38,9 +38,8 @@ protected:
     // front of the command (VAR=value ...).
     CommandResult Rayfarm(const std::string& args, const std::string& environment = "") {
         const std::string out = (dir_ / "stdout").string(), err = (dir_ / "stderr").string();
-        const std::string command = environment + " timeout 120 " +
-                                    std::string(RAYFARM_BIN_DIR) + "/rayfarm " +
-                                    args + " >" + out + " 2>" + err + " </dev/null";
+        const std::string command = environment + " timeout 120 " + std::string(RAYFARM_BIN_DIR) +
+                                    "/rayfarm " + args + " >" + out + " 2>" + err + " </dev/null";
         int status = std::system(command.c_str());
         CommandResult run;
         run.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -76,17 +75,17 @@ light { center 2 4 3  radius 0.5  color 1 1 1  intensity 1 }
 
 TEST_F(Cli, RendersAndReportsRaysAsJson) {
     const std::string scene = Write("small.sdl", kSmallScene);
-    CommandResult run = Rayfarm("render " + scene + " -o " + Path("a.png") + " --stats " + Path("s.json"));
+    CommandResult run =
+        Rayfarm("render " + scene + " -o " + Path("a.png") + " --stats " + Path("s.json"));
     ASSERT_EQ(run.exitCode, 0) << run.err;
     EXPECT_NE(run.out.find("Mrays/s"), std::string::npos);
     nlohmann::json stats = nlohmann::json::parse(Slurp(Path("s.json")));
     EXPECT_EQ(stats["width"], 32);
     EXPECT_EQ(stats["samples_per_pixel"], 4);
     EXPECT_EQ(stats["rays"]["camera"], 32 * 24 * 4);
-    const uint64_t sum = stats["rays"]["camera"].get<uint64_t>() +
-                         stats["rays"]["shadow"].get<uint64_t>() +
-                         stats["rays"]["reflection"].get<uint64_t>() +
-                         stats["rays"]["refraction"].get<uint64_t>();
+    const uint64_t sum =
+        stats["rays"]["camera"].get<uint64_t>() + stats["rays"]["shadow"].get<uint64_t>() +
+        stats["rays"]["reflection"].get<uint64_t>() + stats["rays"]["refraction"].get<uint64_t>();
     EXPECT_EQ(stats["rays"]["total"].get<uint64_t>(), sum);
     // The scene has no mirrors or glass: it traces no such rays.
     EXPECT_EQ(stats["rays"]["reflection"], 0);
@@ -136,9 +135,9 @@ TEST_F(Cli, FarmRenderWithVerifySaysWhatItChecked) {
     ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("here.exr") + " -q").exitCode, 0);
     EXPECT_EQ(Rayfarm("compare " + Path("farm.exr") + " " + Path("here.exr")).exitCode, 0);
     // Out of range, or without a farm to verify: errors.
-    EXPECT_NE(Rayfarm("render " + scene + " -o " + Path("a.exr") + " --workers 1 --verify 1.5")
-                  .exitCode,
-              0);
+    EXPECT_NE(
+        Rayfarm("render " + scene + " -o " + Path("a.exr") + " --workers 1 --verify 1.5").exitCode,
+        0);
     CommandResult here = Rayfarm("render " + scene + " -o " + Path("a.exr") + " --verify 0.5");
     EXPECT_EQ(here.exitCode, 2);
     EXPECT_NE(here.err.find("--verify"), std::string::npos) << here.err;
@@ -146,8 +145,9 @@ TEST_F(Cli, FarmRenderWithVerifySaysWhatItChecked) {
 
 TEST_F(Cli, FlagsOverrideTheScene) {
     const std::string scene = Write("small.sdl", kSmallScene);
-    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("a.exr") + " --width 20 --height 10 -q")
-                  .exitCode, 0);
+    ASSERT_EQ(
+        Rayfarm("render " + scene + " -o " + Path("a.exr") + " --width 20 --height 10 -q").exitCode,
+        0);
     auto image = rayfarm::image::ReadImage(Path("a.exr"));
     ASSERT_TRUE(image.ok());
     EXPECT_EQ(image->width, 20);
@@ -156,8 +156,12 @@ TEST_F(Cli, FlagsOverrideTheScene) {
 
 TEST_F(Cli, SameBytesForOneAndTwoThreadsAndAnyTile) {
     const std::string scene = Write("small.sdl", kSmallScene);
-    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("a.exr") + " --threads 1 --tile 7 -q").exitCode, 0);
-    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("b.exr") + " --threads 2 --tile 32 -q").exitCode, 0);
+    ASSERT_EQ(
+        Rayfarm("render " + scene + " -o " + Path("a.exr") + " --threads 1 --tile 7 -q").exitCode,
+        0);
+    ASSERT_EQ(
+        Rayfarm("render " + scene + " -o " + Path("b.exr") + " --threads 2 --tile 32 -q").exitCode,
+        0);
     CommandResult same = Rayfarm("compare " + Path("a.exr") + " " + Path("b.exr"));
     EXPECT_EQ(same.exitCode, 0) << same.out;
     EXPECT_NE(same.out.find("identical"), std::string::npos);
@@ -170,9 +174,11 @@ TEST_F(Cli, SameBytesWithSseAndAvxNodeTests) {
     const std::string size = " --width 64 --height 48 --spp 2 -q --stats ";
     ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("sse.exr") + size + Path("sse.json"),
                       "RAYFARM_SIMD=sse")
-                  .exitCode, 0);
-    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("auto.exr") + size + Path("auto.json"))
-                  .exitCode, 0);
+                  .exitCode,
+              0);
+    ASSERT_EQ(
+        Rayfarm("render " + scene + " -o " + Path("auto.exr") + size + Path("auto.json")).exitCode,
+        0);
     EXPECT_EQ(nlohmann::json::parse(Slurp(Path("sse.json")))["geometry"]["traversal_simd"], "sse");
     const nlohmann::json stats = nlohmann::json::parse(Slurp(Path("auto.json")));
     const std::string simd = stats["geometry"]["traversal_simd"];
@@ -189,15 +195,17 @@ TEST_F(Cli, CompareExitCodes) {
     CommandResult differ = Rayfarm("compare " + Path("a.exr") + " " + Path("b.exr"));
     EXPECT_EQ(differ.exitCode, 1);
     EXPECT_NE(differ.out.find("psnr"), std::string::npos);
-    EXPECT_EQ(Rayfarm("compare " + Path("a.exr") + " " + Path("b.exr") + " --tolerance 10").exitCode, 0);
+    EXPECT_EQ(
+        Rayfarm("compare " + Path("a.exr") + " " + Path("b.exr") + " --tolerance 10").exitCode, 0);
     CommandResult missing = Rayfarm("compare " + Path("a.exr") + " " + Path("nothing.exr"));
     EXPECT_EQ(missing.exitCode, 3);  // an input that cannot be read
     EXPECT_NE(missing.err.find("nothing.exr"), std::string::npos);
 }
 
 TEST_F(Cli, SceneErrorsNameFileLineAndColumnAndRenderNothing) {
-    const std::string scene = Write("typo.sdl", "camera { eye 0 1 4  look_at 0 0 0 }\n"
-                                                "sphere { center 0 0 0  raduis 1 }\n");
+    const std::string scene = Write("typo.sdl",
+                                    "camera { eye 0 1 4  look_at 0 0 0 }\n"
+                                    "sphere { center 0 0 0  raduis 1 }\n");
     CommandResult run = Rayfarm("render " + scene + " -o " + Path("a.png"));
     EXPECT_NE(run.exitCode, 0);
     EXPECT_NE(run.err.find("typo.sdl:2:24"), std::string::npos) << run.err;
@@ -219,9 +227,9 @@ TEST_F(Cli, BadFlagsAreErrors) {
     EXPECT_NE(Rayfarm("render " + Path("missing.sdl") + " -o " + Path("a.png")).exitCode, 0);
     CommandResult help = Rayfarm("render --help");
     EXPECT_EQ(help.exitCode, 0);
-    for (const char* flag : {"--spp", "--width", "--height", "--threads", "--seed", "--tile",
-                             "--max-depth", "--stats", "--light-samples", "--filter",
-                             "--transfer", "--workers", "--listen", "--preview"}) {
+    for (const char* flag :
+         {"--spp", "--width", "--height", "--threads", "--seed", "--tile", "--max-depth", "--stats",
+          "--light-samples", "--filter", "--transfer", "--workers", "--listen", "--preview"}) {
         EXPECT_NE(help.out.find(flag), std::string::npos) << flag;
     }
 }
@@ -231,8 +239,7 @@ TEST_F(Cli, AMisspelledFlagOrVerbIsNamedWithTheNearestOne) {
     const std::string scene = Write("small.sdl", kSmallScene);
     CommandResult flag = Rayfarm("render " + scene + " -o " + Path("a.png") + " --wdith 100");
     EXPECT_EQ(flag.exitCode, 2);
-    EXPECT_NE(flag.err.find("unknown option '--wdith'; did you mean '--width'?"),
-              std::string::npos)
+    EXPECT_NE(flag.err.find("unknown option '--wdith'; did you mean '--width'?"), std::string::npos)
         << flag.err;
     CommandResult joined = Rayfarm("render " + scene + " -o " + Path("a.png") + " --thread=2");
     EXPECT_NE(joined.err.find("unknown option '--thread'; did you mean '--threads'?"),
@@ -266,8 +273,7 @@ TEST_F(Cli, ValuesThatWouldMeanSomethingElseAreRefusedBeforeAnythingStarts) {
     EXPECT_NE(scheme.err.find("tcp://HOST:PORT or ipc://PATH"), std::string::npos) << scheme.err;
     CommandResult preview = Rayfarm(render + " --preview " + Path("p.png"));
     EXPECT_EQ(preview.exitCode, 2);
-    EXPECT_NE(preview.err.find("--preview is for farm renders"), std::string::npos)
-        << preview.err;
+    EXPECT_NE(preview.err.find("--preview is for farm renders"), std::string::npos) << preview.err;
     EXPECT_FALSE(fs::exists(Path("a.png")));
     EXPECT_FALSE(fs::exists(Path("p.png")));
 }
@@ -302,7 +308,8 @@ TEST_F(Cli, AnOutputThatCannotBeWrittenIsRefusedBeforeTheRender) {
 
 TEST_F(Cli, ARenderTooLargeForTheMemoryIsRefusedWithTheEstimate) {
     const std::string scene = Write("small.sdl", kSmallScene);
-    const std::string args = " --width 4096 --height 4096 --threads 2 --test-memory-available-mb 100";
+    const std::string args =
+        " --width 4096 --height 4096 --threads 2 --test-memory-available-mb 100";
     for (const std::string farm : {"", " --workers 1"}) {
         CommandResult big = Rayfarm("render " + scene + " -o " + Path("a.png") + args + farm);
         EXPECT_EQ(big.exitCode, 2) << farm;
@@ -314,16 +321,17 @@ TEST_F(Cli, ARenderTooLargeForTheMemoryIsRefusedWithTheEstimate) {
             << big.err;
         EXPECT_FALSE(fs::exists(Path("a.png")));
     }
-    EXPECT_EQ(Rayfarm("render " + scene + " -o " + Path("a.png") +
-                      " -q --test-memory-available-mb 100")
-                  .exitCode,
-              0);
+    EXPECT_EQ(
+        Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --test-memory-available-mb 100")
+            .exitCode,
+        0);
 }
 
 TEST_F(Cli, AnUnlitSceneRendersWithAWarning) {
-    const std::string scene = Write("dark.sdl", "camera { eye 0 1 4  look_at 0 0 0 }\n"
-                                                "image { width 8  height 6 }\n"
-                                                "sphere { center 0 0 0  radius 1 }\n");
+    const std::string scene = Write("dark.sdl",
+                                    "camera { eye 0 1 4  look_at 0 0 0 }\n"
+                                    "image { width 8  height 6 }\n"
+                                    "sphere { center 0 0 0  radius 1 }\n");
     for (const std::string farm : {"", " --workers 1"}) {
         CommandResult run = Rayfarm("render " + scene + " -o " + Path("a.png") + " -q" + farm);
         EXPECT_EQ(run.exitCode, 0) << run.err;
@@ -361,13 +369,14 @@ TEST_F(Cli, EveryVerbExitsWithTheDocumentedCodes) {
     EXPECT_EQ(Rayfarm("convert " + broken + " -o " + Path("b.sdl")).exitCode, 3);
     EXPECT_EQ(Rayfarm("compare " + scene + " " + scene).exitCode, 3);
     // 4: an output.
-    EXPECT_EQ(Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --stats /proc/x.json")
-                  .exitCode,
-              4);
+    EXPECT_EQ(
+        Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --stats /proc/x.json").exitCode,
+        4);
     EXPECT_EQ(Rayfarm("convert " + scene + " -o /proc/x.sdl").exitCode, 4);
     // 5: the farm. Nobody connects to this endpoint.
-    CommandResult lonely = Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --listen ipc://" +
-                                   Path("farm.ipc") + " --worker-timeout 0.5");
+    CommandResult lonely =
+        Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --listen ipc://" +
+                Path("farm.ipc") + " --worker-timeout 0.5");
     EXPECT_EQ(lonely.exitCode, 5) << lonely.err;
 }
 
@@ -375,12 +384,14 @@ TEST_F(Cli, EveryVerbExitsWithTheDocumentedCodes) {
 TEST_F(Cli, ARemoteOnlyFarmCountsItsWorkersThreads) {
     const std::string scene = Write("small.sdl", kSmallScene);
     const std::string endpoint = "ipc://" + Path("farm.ipc");
-    const std::string command =
-        "timeout 60 " + std::string(RAYFARM_BIN_DIR) + "/rayfarm-worker --once --threads 2 "
-        "--connect " + endpoint + " >/dev/null 2>&1 & worker=$!; timeout 60 " +
-        std::string(RAYFARM_BIN_DIR) + "/rayfarm render " + scene + " -o " + Path("a.png") +
-        " --listen " + endpoint + " --stats " + Path("s.json") + " >" + Path("out") + " 2>" +
-        Path("err") + "; rc=$?; kill $worker 2>/dev/null; wait $worker; exit $rc";
+    const std::string command = "timeout 60 " + std::string(RAYFARM_BIN_DIR) +
+                                "/rayfarm-worker --once --threads 2 "
+                                "--connect " +
+                                endpoint + " >/dev/null 2>&1 & worker=$!; timeout 60 " +
+                                std::string(RAYFARM_BIN_DIR) + "/rayfarm render " + scene + " -o " +
+                                Path("a.png") + " --listen " + endpoint + " --stats " +
+                                Path("s.json") + " >" + Path("out") + " 2>" + Path("err") +
+                                "; rc=$?; kill $worker 2>/dev/null; wait $worker; exit $rc";
     const int status = std::system(("bash -c '" + command + "'").c_str());
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(Path("err"));
     EXPECT_NE(Slurp(Path("out")).find(", 2 threads\n"), std::string::npos) << Slurp(Path("out"));
@@ -389,11 +400,15 @@ TEST_F(Cli, ARemoteOnlyFarmCountsItsWorkersThreads) {
 
 TEST_F(Cli, NffRendersAndConvertsToEquivalentSdl) {
     const std::string nff = Source("tests/data/spd/balls-s1.nff");
-    ASSERT_EQ(Rayfarm("render " + nff + " -o " + Path("nff.exr") + " --width 48 --height 48 --spp 1 -q")
-                  .exitCode, 0);
+    ASSERT_EQ(
+        Rayfarm("render " + nff + " -o " + Path("nff.exr") + " --width 48 --height 48 --spp 1 -q")
+            .exitCode,
+        0);
     ASSERT_EQ(Rayfarm("convert " + nff + " -o " + Path("balls.sdl")).exitCode, 0);
     ASSERT_EQ(Rayfarm("render " + Path("balls.sdl") + " -o " + Path("sdl.exr") +
-                      " --width 48 --height 48 --spp 1 -q").exitCode, 0);
+                      " --width 48 --height 48 --spp 1 -q")
+                  .exitCode,
+              0);
     auto c = rayfarm::image::CompareFiles(Path("nff.exr"), Path("sdl.exr"));
     ASSERT_TRUE(c.ok());
     EXPECT_GT(c->psnr, 60.0);
@@ -413,9 +428,8 @@ TEST_F(Cli, ConvertWritesAssetPathsRelativeToTheOutput) {
     EXPECT_NE(Slurp(Path("out/u/rt.sdl")).find("\"../../scenes/textures/c.png\""),
               std::string::npos)
         << Slurp(Path("out/u/rt.sdl"));
-    EXPECT_EQ(Rayfarm("render out/u/rt.sdl -o out/u/rt.png --width 8 --height 8 -q", inDir)
-                  .exitCode,
-              0);
+    EXPECT_EQ(
+        Rayfarm("render out/u/rt.sdl -o out/u/rt.png --width 8 --height 8 -q", inDir).exitCode, 0);
     const CommandResult missing = Rayfarm("convert scenes/t.sdl -o out/nodir/x.sdl", inDir);
     EXPECT_EQ(missing.exitCode, 4);  // an output that cannot be written
     EXPECT_NE(missing.err.find("out/nodir/x.sdl: cannot write: the folder out/nodir does not "

@@ -61,8 +61,8 @@ void CheckJob(const proto::TileJob& job) {
     const int index = key.tileIndex;
     if (index < 0 || index >= layout.tileCount()) return;  // refused by the worker
     const render::TileRect rect = layout.Tile(index);
-    fuzz::Require(0 <= rect.x0 && rect.x0 < rect.x1 && rect.x1 <= settings->width &&
-                      0 <= rect.y0 && rect.y0 < rect.y1 && rect.y1 <= settings->height,
+    fuzz::Require(0 <= rect.x0 && rect.x0 < rect.x1 && rect.x1 <= settings->width && 0 <= rect.y0 &&
+                      rect.y0 < rect.y1 && rect.y1 <= settings->height,
                   "a tile lies inside its frame");
 }
 

@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const MeshNormals kModes[] = {MeshNormals::kFromFile, MeshNormals::kSmooth, MeshNormals::kFlat};
     const MeshNormals normals = kModes[(choice & 3) % 3];
     rayfarm::scene::MeshTransform transform;
-    if (choice & 4) transform.scale = {-1, 2, 0.5};     // mirrors
+    if (choice & 4) transform.scale = {-1, 2, 0.5};  // mirrors
     if (choice & 8) transform.rotateDegrees = {30, 45, 90};
     if (choice & 16) transform.translate = {1e3, -2, 0.25};
 

@@ -57,8 +57,8 @@ inline void RequireValidScene(const scene::Scene& s) {
         Require(Finite(m.ka) && Finite(m.kd) && Finite(m.ks) && Finite(m.reflectivity) &&
                     Finite(m.transparency),
                 "material colours finite");
-        Require(std::isfinite(m.phongExponent) && std::isfinite(m.ior) &&
-                    std::isfinite(m.gloss) && std::isfinite(m.translucency),
+        Require(std::isfinite(m.phongExponent) && std::isfinite(m.ior) && std::isfinite(m.gloss) &&
+                    std::isfinite(m.translucency),
                 "material numbers finite");
         if (m.texture) {
             Require(Finite(m.texture->scale) && Finite(m.texture->offset), "texture mapping");
@@ -84,8 +84,8 @@ inline void RequireValidScene(const scene::Scene& s) {
     }
     for (const scene::Cone& c : s.cones) {
         Require(Finite(c.base) && Finite(c.apex), "cone finite");
-        Require(std::isfinite(c.baseRadius) && c.baseRadius >= 0 &&
-                    std::isfinite(c.apexRadius) && c.apexRadius >= 0,
+        Require(std::isfinite(c.baseRadius) && c.baseRadius >= 0 && std::isfinite(c.apexRadius) &&
+                    c.apexRadius >= 0,
                 "cone radii");
         requireMaterial(c.material);
     }

@@ -22,8 +22,9 @@ using rayfarm::scene::MemoryFileSource;
 // reaches includes (of SDL and of NFF, and of scene.sdl itself: a cycle), meshes and
 // textures. Texture bytes are not decoded by the parser, so any content does.
 std::map<std::string, std::string> Bundle(const std::string& input) {
-    const std::string quadObj = "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nvt 0 0\nvt 1 0\n"
-                                "vt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n";
+    const std::string quadObj =
+        "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nvt 0 0\nvt 1 0\n"
+        "vt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n";
     return {
         {"scene.sdl", input},
         {"sub/materials.sdl", "material red { kd 0.8 0.1 0.1 }\n"},
@@ -31,9 +32,10 @@ std::map<std::string, std::string> Bundle(const std::string& input) {
         {"../models/bunny.obj", quadObj},
         {"../textures/checker.png", "texture bytes"},
         {"../textures/stripes.png", "texture bytes"},
-        {"spd.nff", "v\nfrom 0 -10 2\nat 0 0 1\nup 0 0 1\nangle 40\nhither 0.5\n"
-                    "resolution 32 24\nb 0.1 0.2 0.3\nl 5 5 10\nf 1 0.5 0.25 0.8 0.2 50 0 0\n"
-                    "s 2 0 1 0.75\np 3\n0 0 0\n1 0 0\n0 1 0\n"},
+        {"spd.nff",
+         "v\nfrom 0 -10 2\nat 0 0 1\nup 0 0 1\nangle 40\nhither 0.5\n"
+         "resolution 32 24\nb 0.1 0.2 0.3\nl 5 5 10\nf 1 0.5 0.25 0.8 0.2 50 0 0\n"
+         "s 2 0 1 0.75\np 3\n0 0 0\n1 0 0\n0 1 0\n"},
     };
 }
 

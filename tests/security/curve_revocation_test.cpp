@@ -170,10 +170,9 @@ protected:
         std::vector<std::unique_ptr<ChildProcess>> workers;
         Revocation r;
         options.onListening = [&](const std::string& endpoint) {
-            workers.push_back(StartWorker(endpoint,
-                                          {"--key", Path("bob.key"), "--coordinator-key",
-                                           Path("coordinator.pub"), "--once",
-                                           "--test-tile-delay-ms=10"}));
+            workers.push_back(StartWorker(
+                endpoint, {"--key", Path("bob.key"), "--coordinator-key", Path("coordinator.pub"),
+                           "--once", "--test-tile-delay-ms=10"}));
             carol = std::make_unique<HonestPeer>(endpoint, *carolKeys, *coordinatorKey_, *world_);
         };
         bool removed = false;

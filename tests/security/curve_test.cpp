@@ -158,8 +158,7 @@ void ExpectNoJobDone(const Expected<FarmOutput>& out) {
     ASSERT_FALSE(out.ok()) << "the render completed with an unauthorised worker";
     EXPECT_NE(out.status().message().find("no rayfarm-worker joined"), std::string::npos)
         << out.status().message();
-    EXPECT_NE(out.status().message().find("; 0 of "), std::string::npos)
-        << out.status().message();
+    EXPECT_NE(out.status().message().find("; 0 of "), std::string::npos) << out.status().message();
 }
 
 TEST_F(SecurityCurveTest, AllowedWorkerRendersTheSingleProcessBytesKnownByItsKey) {
@@ -201,8 +200,7 @@ TEST_F(SecurityCurveTest, WorkerNotOnTheAllowListGetsNoJobAndIsNamedRefused) {
     MakeWorkerKey("mallory", false);
     Expected<FarmOutput> out = RenderWith(WorkerKeyFlags("mallory"), 2);
     ExpectNoJobDone(out);
-    EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"),
-              std::string::npos)
+    EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"), std::string::npos)
         << out.status().message();
 }
 
@@ -229,8 +227,7 @@ TEST_F(SecurityCurveTest, RevokedKeyIsRefusedOnItsNextConnection) {
     Expected<FarmOutput> out = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
     ASSERT_TRUE(revoked);
     ASSERT_FALSE(out.ok()) << "the revoked worker finished the render";
-    EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"),
-              std::string::npos)
+    EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"), std::string::npos)
         << out.status().message();
 }
 

@@ -54,8 +54,8 @@ TEST_P(ForgedResultsTest, TheLieIsRejectedTheLiarBlockedAndTheImageUnchanged) {
     ASSERT_NE(liar, nullptr);
     EXPECT_EQ(liar->state, "banned");
     EXPECT_EQ(liar->tiles, 0);
-    const bool forgedResult = GetParam() != Lie::kForgedBundleError &&
-                              GetParam() != Lie::kForgedTileFailure;
+    const bool forgedResult =
+        GetParam() != Lie::kForgedBundleError && GetParam() != Lie::kForgedTileFailure;
     if (forgedResult) {
         EXPECT_EQ(farm->resultsRejected, 1) << "one bad result blocks the peer";
     }

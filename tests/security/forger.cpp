@@ -24,8 +24,8 @@ render::TileResult WhiteTile(const render::RenderSettings& settings, int tileInd
             if (layout.IsInterior(result.rect, x, y)) result.interiorPixels.push_back(Color(1.0f));
         }
     }
-    layout.ForEachBorderPartial(result.rect,
-                                [&](int, int, int) { result.borderPartials.push_back(Color(1.0f)); });
+    layout.ForEachBorderPartial(
+        result.rect, [&](int, int, int) { result.borderPartials.push_back(Color(1.0f)); });
     result.rays.camera = uint64_t(result.rect.pixels()) * uint64_t(layout.samplesPerPixel());
     return result;
 }

@@ -174,15 +174,14 @@ TEST_F(VerifyTest, TheJournalForgetsWhatTheLiarSent) {
     EXPECT_TRUE(SameBytes(farm->image, *local_));
     ASSERT_EQ(farm->liars.size(), 1u);
 
-    Expected<coordinator::JournalContents> contents =
-        coordinator::ReadJournal(options.journalPath);
+    Expected<coordinator::JournalContents> contents = coordinator::ReadJournal(options.journalPath);
     ASSERT_TRUE(contents.ok()) << contents.status().message();
     EXPECT_GT(contents->records.size(), size_t(farm->tiles)) << "tiles, discards, tiles again";
     const render::Filter filter(settings.filter, settings.samplesPerAxis, settings.filterSigma);
     const render::FrameLayout layout(settings.width, settings.height, settings.tileSize, filter);
     render::Assembler assembler(layout, filter);
-    Expected<coordinator::ReplayedTiles> replayed = coordinator::ReplayJournal(
-        options.journalPath, *contents, contents->header, assembler);
+    Expected<coordinator::ReplayedTiles> replayed =
+        coordinator::ReplayJournal(options.journalPath, *contents, contents->header, assembler);
     ASSERT_TRUE(replayed.ok()) << replayed.status().message();
     ASSERT_TRUE(assembler.Complete());
     EXPECT_TRUE(SameBytes(assembler.Finish(), *local_));

@@ -71,7 +71,9 @@ Geometry GeometryOf(const scene::Mesh& mesh) {
     return g;
 }
 
-bool Finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool Finite(const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 // ---- Grazing rays ---------------------------------------------------------------------------
 
@@ -84,7 +86,7 @@ bool Finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && 
 TEST(GrazingTest, ShadowRaysBackToTheEyeNeverHitTheirOwnSurface) {
     for (const float scale : {1e-4f, 1.0f, 1e6f}) {
         Geometry g;
-        g.AddSphere(Vec3(0, 0, -5) * scale, 1.0f * scale, 0);                                // id 0
+        g.AddSphere(Vec3(0, 0, -5) * scale, 1.0f * scale, 0);  // id 0
         // A big triangle pair (ids 1, 2), seen nearly edge-on from the origin.
         std::vector<Vec3> quad = {Vec3(3, -2, 2) * scale, Vec3(3.01f, -2, -40) * scale,
                                   Vec3(3.01f, 3, -40) * scale, Vec3(3, 3, 2) * scale};
@@ -236,8 +238,8 @@ TEST(DegenerateTest, ZeroAreaTrianglesAreInvisibleAndHarmless) {
     const image::Image clean = Render(s, Small(64, 48)).image;
     scene::Mesh junk;
     junk.name = "junk";
-    junk.positions = {{-1, 0.5, 1}, {1, 0.5, 1}, {0, 0.5, 1},  // collinear
-                      {0, 1, 1},    {0, 1, 1},   {0, 1, 1},    // one point three times
+    junk.positions = {{-1, 0.5, 1},    {1, 0.5, 1},     {0, 0.5, 1},       // collinear
+                      {0, 1, 1},       {0, 1, 1},       {0, 1, 1},         // one point three times
                       {0.5, 0.2, 0.5}, {0.5, 0.2, 0.5}, {0.9, 1.4, 0.5}};  // repeated vertex
     junk.indices = {0, 1, 2, 3, 4, 5, 6, 7, 8};
     s.meshes.push_back(junk);
@@ -527,14 +529,16 @@ TEST(DepthTest, DepthSixtyFourBetweenParallelMirrors) {
 
 TEST(TextureTest, OnePixelTextureAndUvFarOutside) {
     const render::Texture one = render::Texture::FromTexels(1, 1, {Color(0.25f, 0.5f, 0.75f)});
-    const render::Texture two = render::Texture::FromTexels(
-        2, 2, {Color(0.1f), Color(0.9f), Color(0.4f), Color(0.6f)});
-    for (const render::TextureWrap wrap : {render::TextureWrap::kRepeat, render::TextureWrap::kClamp}) {
+    const render::Texture two =
+        render::Texture::FromTexels(2, 2, {Color(0.1f), Color(0.9f), Color(0.4f), Color(0.6f)});
+    for (const render::TextureWrap wrap :
+         {render::TextureWrap::kRepeat, render::TextureWrap::kClamp}) {
         for (const float u : {0.0f, 0.5f, 1.0f, -0.25f, 3.7e7f, -1e9f, 1e30f, -3e38f}) {
             for (const float v : {0.0f, 0.999f, 1e9f, -5e20f}) {
                 EXPECT_EQ(one.Lookup(Vec2(u, v), wrap), Color(0.25f, 0.5f, 0.75f)) << u << " " << v;
                 const Color c = two.Lookup(Vec2(u, v), wrap);
-                EXPECT_TRUE(c.x >= 0.1f - 1e-6f && c.x <= 0.9f + 1e-6f) << u << " " << v << " " << c.x;
+                EXPECT_TRUE(c.x >= 0.1f - 1e-6f && c.x <= 0.9f + 1e-6f)
+                    << u << " " << v << " " << c.x;
             }
         }
     }
@@ -550,8 +554,8 @@ TEST(TextureTest, HugeUvOnAFloorStayInRange) {
     s.materials.push_back(Matte(0.0, 1.0));
     s.planes.push_back(MakePlane(Vec3d(0.0), Vec3d(0, 1, 0), 0));
     render::World world = Build(s);
-    world.textures.push_back(render::Texture::FromTexels(
-        2, 2, {Color(0.1f), Color(0.9f), Color(0.4f), Color(0.6f)}));
+    world.textures.push_back(
+        render::Texture::FromTexels(2, 2, {Color(0.1f), Color(0.9f), Color(0.4f), Color(0.6f)}));
     world.materials[0].texture = 0;
     world.materials[0].textureScale = Vec2(1e6f, 1e6f);
     world.materials[0].textureOffset = Vec2(-3e7f, 2e7f);

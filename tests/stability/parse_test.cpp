@@ -34,8 +34,7 @@ TEST_P(SdlBadNumberTest, IsRejectedAtParseTimeWithItsLocation) {
     Expected<scene::Scene> parsed = scene::ParseSdlText(GetParam().text, "bad.sdl", files);
     ASSERT_FALSE(parsed.ok()) << GetParam().text;
     const std::string& message = parsed.status().message();
-    EXPECT_EQ(message.rfind(std::string("bad.sdl:") + GetParam().location + ":", 0), 0u)
-        << message;
+    EXPECT_EQ(message.rfind(std::string("bad.sdl:") + GetParam().location + ":", 0), 0u) << message;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -51,10 +50,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadNumber{"hex_float", "sphere { center 0x1p3 0 0 }\n", "1:17"},
         BadNumber{"overflow_float_radius", "sphere { center 0 0 0 radius 1e39 }\n", "1:30"},
         BadNumber{"overflow_float_position", "sphere { center 0 -4e38 0 radius 1 }\n", "1:19"},
-        BadNumber{"overflow_float_intensity", "light { center 0 1 0 intensity 1e300 }\n",
-                  "1:32"},
-        BadNumber{"overflow_float_vertex",
-                  "triangle { vertices 0 0 0  1 0 0  0 1e39 0 }\n", "1:37"}),
+        BadNumber{"overflow_float_intensity", "light { center 0 1 0 intensity 1e300 }\n", "1:32"},
+        BadNumber{"overflow_float_vertex", "triangle { vertices 0 0 0  1 0 0  0 1e39 0 }\n",
+                  "1:37"}),
     BadNumberName);
 
 TEST(NffBadNumberTest, IsRejectedAtParseTimeWithItsLocation) {

@@ -115,7 +115,8 @@ INSTANTIATE_TEST_SUITE_P(Scales, ScaleTest, ::testing::Values(1e-4, 1e-2, 1e2, 1
 TEST(TranslationTest, SceneAMillionUnitsAwayMatchesTheOneAtTheOrigin) {
     const image::Image origin = Render(RichScene(), ScaleSettings()).image;
     for (const Vec3d& offset : {Vec3d(1e6, 0, 0), Vec3d(1e6, -1e6, 1e6), Vec3d(0, 0, -1e6)}) {
-        const image::Image far = Render(Transformed(RichScene(), 1.0, offset), ScaleSettings()).image;
+        const image::Image far =
+            Render(Transformed(RichScene(), 1.0, offset), ScaleSettings()).image;
         EXPECT_GT(Psnr(origin, far), 40.0) << offset.x << " " << offset.y << " " << offset.z;
     }
 }
@@ -220,8 +221,8 @@ std::optional<AnalyticHit> TraceAnalytic(const AcneScene& a, const Vec3d& floorP
 }
 
 struct AcneCount {
-    int lit = 0;   // pixels the analytic tracer sees lit, away from edges
-    int acne = 0;  // of those, pixels that render as shadowed
+    int lit = 0;        // pixels the analytic tracer sees lit, away from edges
+    int acne = 0;       // of those, pixels that render as shadowed
     std::string first;  // the first acne pixel, for the failure message
 };
 
@@ -284,7 +285,8 @@ class AcneTest : public ::testing::TestWithParam<double> {};
 TEST_P(AcneTest, LitSurfacesNeverShadowThemselves) {
     const AcneCount c = CountAcne(GetParam(), Vec3d(0.0));
     EXPECT_GT(c.lit, 3000);  // the metric must have something to measure
-    EXPECT_EQ(c.acne, 0) << "of " << c.lit << " lit pixels at scale " << GetParam() << "; " << c.first;
+    EXPECT_EQ(c.acne, 0) << "of " << c.lit << " lit pixels at scale " << GetParam() << "; "
+                         << c.first;
 }
 
 INSTANTIATE_TEST_SUITE_P(Scales, AcneTest, ::testing::Values(1e-4, 1e-2, 1.0, 1e2, 1e4, 1e6),

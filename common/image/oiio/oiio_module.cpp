@@ -248,8 +248,7 @@ Curve ReadCurveFor(const OIIO::ImageSpec& spec, const std::string& format, Stora
     if (colorSpace.rfind("Gamma", 0) == 0 && gamma > 0 && std::isfinite(gamma)) {
         return gamma == 1.0f ? Curve::kLinear : Curve::kGamma;
     }
-    if (colorSpace.empty() && storage == Storage::kUint16 && format != "png" &&
-        format != "jpeg") {
+    if (colorSpace.empty() && storage == Storage::kUint16 && format != "png" && format != "jpeg") {
         return Curve::kLinear;
     }
     return Curve::kSrgb;
