@@ -53,7 +53,8 @@ int RunConvert(const ConvertFlags& flags) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return kExitInput;
     }
-    MakeAssetPathsRelativeTo(fs::path(flags.output).parent_path(), *loaded);
+    const fs::path outputFolder = fs::path(flags.output).parent_path();
+    MakeAssetPathsRelativeTo(outputFolder.empty() ? fs::path(".") : outputFolder, *loaded);
     // Written to a temporary name first so a failure never leaves half a scene behind.
     const std::string temporary = flags.output + ".partial";
     {

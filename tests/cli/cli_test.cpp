@@ -430,6 +430,10 @@ TEST_F(Cli, ConvertWritesAssetPathsRelativeToTheOutput) {
         << Slurp(Path("out/u/rt.sdl"));
     EXPECT_EQ(
         Rayfarm("render out/u/rt.sdl -o out/u/rt.png --width 8 --height 8 -q", inDir).exitCode, 0);
+    // An output in the current folder (no folder in its name) works too.
+    ASSERT_EQ(Rayfarm("convert scenes/t.sdl -o here.sdl", inDir).exitCode, 0);
+    EXPECT_NE(Slurp(Path("here.sdl")).find("\"scenes/textures/c.png\""), std::string::npos)
+        << Slurp(Path("here.sdl"));
     const CommandResult missing = Rayfarm("convert scenes/t.sdl -o out/nodir/x.sdl", inDir);
     EXPECT_EQ(missing.exitCode, 4);  // an output that cannot be written
     EXPECT_NE(missing.err.find("out/nodir/x.sdl: cannot write: the folder out/nodir does not "
