@@ -2,6 +2,8 @@
 
 #include <csignal>
 
+#include "coordinator/signal_handler.h"
+
 namespace rayfarm::coordinator {
 namespace {
 
@@ -14,11 +16,7 @@ extern "C" void RecordReloadSignal(int) { received = 1; }
 
 ReloadSignal::ReloadSignal() {
     received = 0;
-    struct sigaction action {};
-    action.sa_handler = RecordReloadSignal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;  // no SA_RESTART: the poll returns EINTR and the loop sees the signal
-    sigaction(SIGHUP, &action, &previousHangup);
+    InstallInterruptingHandler(SIGHUP, RecordReloadSignal, &previousHangup);
 }
 
 ReloadSignal::~ReloadSignal() { sigaction(SIGHUP, &previousHangup, nullptr); }

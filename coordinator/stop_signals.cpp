@@ -2,6 +2,8 @@
 
 #include <csignal>
 
+#include "coordinator/signal_handler.h"
+
 namespace rayfarm::coordinator {
 namespace {
 
@@ -15,12 +17,8 @@ extern "C" void RecordStopSignal(int signal) { received = signal; }
 
 StopSignals::StopSignals() {
     received = 0;
-    struct sigaction action {};
-    action.sa_handler = RecordStopSignal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;  // no SA_RESTART: the poll returns EINTR and the loop sees the signal
-    sigaction(SIGINT, &action, &previousInt);
-    sigaction(SIGTERM, &action, &previousTerm);
+    InstallInterruptingHandler(SIGINT, RecordStopSignal, &previousInt);
+    InstallInterruptingHandler(SIGTERM, RecordStopSignal, &previousTerm);
 }
 
 StopSignals::~StopSignals() {
