@@ -7,6 +7,7 @@
 #include <random>
 
 #include "common/farm/convert.h"
+#include "common/render/tile_order.h"
 #include "common/scene/load_scene.h"
 #include "common/util/log.h"
 #include "coordinator/farm_coordinator.h"
@@ -70,7 +71,9 @@ Coordinator::Coordinator(const farm::SceneBundle& bundle, const render::RenderSe
             [] { return net::Clock::now(); }),
       router_(context_, zmq::socket_type::router),
       ownRenderer_(bundle, settings),
-      progress_(options.progressBar, stderr) {}
+      progress_(options.progressBar, stderr) {
+    book_.SetDealOrder(render::SpreadTileOrder(layout_.tilesX(), layout_.tilesY()));
+}
 
 Status Coordinator::Start() {
     bundleHash_ = farm::BundleHash(bundle_);

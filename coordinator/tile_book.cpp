@@ -28,6 +28,20 @@ void TileBook::MarkDone(int tileIndex) {
     ++done_;
 }
 
+void TileBook::SetDealOrder(const std::vector<int>& order) {
+    RAYFARM_CHECK(order.size() == tiles_.size());
+    std::vector<uint8_t> seen(tiles_.size(), 0);
+    std::deque<int> pending;
+    for (int index : order) {
+        RAYFARM_CHECK(index >= 0 && index < int(tiles_.size()) && !seen[size_t(index)]);
+        seen[size_t(index)] = 1;
+        const Tile& tile = tiles_[size_t(index)];
+        RAYFARM_CHECK(tile.attempts == 0);
+        if (tile.stage == Stage::kPending) pending.push_back(index);
+    }
+    pending_ = std::move(pending);
+}
+
 void TileBook::Join(const std::string& peer, const std::string& name) {
     WorkerBook worker;
     worker.name = name;

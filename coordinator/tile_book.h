@@ -156,6 +156,10 @@ public:
     // The tile is already in the image (a resumed render's journal had it): never dealt.
     // Only for a pending tile, before it was ever dealt.
     void MarkDone(int tileIndex);
+    // Deals pending tiles in `order` (every tile index once; the farm passes
+    // render::SpreadTileOrder, so that tiles done estimate work done) instead of by index.
+    // Requeued tiles still go first. Only before any tile was dealt.
+    void SetDealOrder(const std::vector<int>& order);
 
     // --- time ---
     // Gives up every copy out longer than its deadline: the explicit tile timeout (a failure

@@ -64,6 +64,22 @@ protected:
     FakeClock clock_;
 };
 
+TEST_F(TileBookTest, DealsInTheGivenOrderSkippingDoneTilesAndRequeuedTilesFirst) {
+    TileBook book = MakeBook(5);
+    book.MarkDone(3);
+    book.SetDealOrder({4, 3, 0, 2, 1});
+    Join(book, "a", 2);
+    book.Deal();
+    EXPECT_EQ(book.TakeOrders(), (std::vector<Order>{DealOf("a", 4, 1), DealOf("a", 0, 1)}));
+    book.Leave("a");  // its two tiles go back to the front of the queue
+    Join(book, "b", 4);
+    book.Deal();
+    const std::vector<Order> orders = book.TakeOrders();
+    ASSERT_EQ(orders.size(), 4u);
+    EXPECT_EQ(orders[2], DealOf("b", 2, 1));
+    EXPECT_EQ(orders[3], DealOf("b", 1, 1));
+}
+
 TEST_F(TileBookTest, DealsToTheWorkerWithMostCreditUntilCreditRunsOut) {
     TileBook book = MakeBook(4);
     Join(book, "a", 2);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/render/assembler.h"
+#include "common/render/tile_order.h"
 #include "common/render/tile_renderer.h"
 #include "common/util/stopwatch.h"
 
@@ -21,13 +22,16 @@ RenderOutput RenderLocal(const World& world, const RenderSettings& settings, int
     Assembler assembler(layout, filter);
     threads = std::max(1, threads);
 
+    // Spread over the frame, so that the progress callback's tiles done estimate the work
+    // done (tile_order.h).
+    const std::vector<int> order = SpreadTileOrder(layout.tilesX(), layout.tilesY());
     std::atomic<int> nextTile{0};
     std::mutex mutex;
     std::condition_variable tileDone;
     auto work = [&] {
         TileRenderer renderer(world, settings);
         for (int tile = nextTile++; tile < layout.tileCount(); tile = nextTile++) {
-            TileResult result = renderer.Render(tile);
+            TileResult result = renderer.Render(order[size_t(tile)]);
             std::lock_guard lock(mutex);
             Status status = assembler.Add(result);
             RAYFARM_CHECK(status.ok());  // our own tiles always have the right shape
