@@ -21,27 +21,34 @@ std::string BundleHash(const SceneBundle& bundle) {
     return std::string(hex, 16);
 }
 
-Expected<FarmScene> ReadFarmScene(const std::string& path, scene::SceneFormat format) {
-    scene::RecordingFileSource files;
+Expected<FarmScene> ParseFarmScene(const std::string& path, scene::SceneFormat format,
+                                   scene::FileSource& files) {
     Expected<scene::Scene> scene = scene::LoadScene(path, format, files);
     if (!scene.ok()) return scene.status();
-    // BuildWorld reads exactly the material textures (by their resolved path). The parser has
-    // read them already, so these reads come from the recording, not the disk; they make sure
-    // the bundle holds them without building a BVH the coordinator does not need.
+    // BuildWorld reads exactly the material textures (by their resolved path). Reading them
+    // here makes sure the bundle holds them without building a BVH the coordinator does not
+    // need (from a recording source, the parser has read them already).
     for (const scene::Material& m : scene->materials) {
         if (!m.texture) continue;
         Expected<std::string> bytes = files.Read(m.texture->path);
         if (!bytes.ok()) return bytes.status();
     }
-    FarmScene read;
-    read.bundle.mainFile = files.Resolve("", path);
-    read.bundle.format = format;
-    read.bundle.files = files.TakeRecorded();
-    if (read.bundle.files.count(read.bundle.mainFile) == 0) {
+    FarmScene parsed;
+    parsed.image = scene->image;
+    parsed.counts = scene::CountScene(*scene);
+    return parsed;
+}
+
+Expected<FarmScene> ReadFarmScene(const std::string& path, scene::SceneFormat format) {
+    scene::RecordingFileSource files;
+    Expected<FarmScene> read = ParseFarmScene(path, format, files);
+    if (!read.ok()) return read.status();
+    read->bundle.mainFile = files.Resolve("", path);
+    read->bundle.format = format;
+    read->bundle.files = files.TakeRecorded();
+    if (read->bundle.files.count(read->bundle.mainFile) == 0) {
         return Status::Error(path + ": the parser did not read it through the file source");
     }
-    read.image = scene->image;
-    read.counts = scene::CountScene(*scene);
     return read;
 }
 

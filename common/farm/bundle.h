@@ -3,6 +3,7 @@
 #include <map>
 #include <string>
 
+#include "common/scene/file_source.h"
 #include "common/scene/load_scene.h"
 #include "common/scene/scene.h"
 #include "common/scene/scene_counts.h"
@@ -37,6 +38,10 @@ struct FarmScene {
 // texture of every material (what BuildWorld reads). Errors are the parser's, or name the
 // texture that cannot be read.
 Expected<FarmScene> ReadFarmScene(const std::string& path, scene::SceneFormat format);
+// The scene parsed from `files` (and the textures its materials name, read through them):
+// the image settings and counts of a FarmScene, without its bundle.
+Expected<FarmScene> ParseFarmScene(const std::string& path, scene::SceneFormat format,
+                                   scene::FileSource& files);
 // ReadFarmScene's bundle alone.
 Expected<SceneBundle> BundleFromDisk(const std::string& path, scene::SceneFormat format);
 
