@@ -1,4 +1,4 @@
-# The rayfarm command: one file per verb (render, compare, convert, trade, keygen), the
+# The rayfarm command: one file per verb (render, compare, convert, trade, keygen, bundle), the
 # progress bar and the closing summary. The verbs parse flags and call the libraries; they
 # hold no rendering, farm or study logic of their own.
 # The render settings' flags are a library of their own so that a test can parse them exactly

@@ -10,5 +10,6 @@ void RegisterCompareCommand(CLI::App& app, int& exitCode);
 void RegisterConvertCommand(CLI::App& app, int& exitCode);
 void RegisterTradeCommand(CLI::App& app, int& exitCode);
 void RegisterKeygenCommand(CLI::App& app, int& exitCode);
+void RegisterBundleCommand(CLI::App& app, int& exitCode);
 
 }  // namespace rayfarm::cli

@@ -1,5 +1,5 @@
 // rayfarm: the user's front — render a scene (in this process or on a farm), compare images,
-// convert scenes, make the farm's CURVE keys.
+// convert scenes, make the farm's CURVE keys, pack a scene into one bundle file.
 #include <cstdio>
 #include <exception>
 
@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     rayfarm::cli::RegisterConvertCommand(app, exitCode);
     rayfarm::cli::RegisterTradeCommand(app, exitCode);
     rayfarm::cli::RegisterKeygenCommand(app, exitCode);
+    rayfarm::cli::RegisterBundleCommand(app, exitCode);
     app.parse_complete_callback([&] { rayfarm::util::InitLogging(logLevel.c_str()); });
     try {
         app.parse(argc, argv);

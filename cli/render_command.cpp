@@ -15,6 +15,7 @@
 #include "cli/listen_endpoint.h"
 #include "cli/memory_estimate.h"
 #include "cli/render_setting_flags.h"
+#include "cli/scene_input.h"
 #include "common/image/image.h"
 #include "common/render/local_renderer.h"
 #include "common/render/world.h"
@@ -145,8 +146,7 @@ nlohmann::json VerifyJson(const coordinator::FarmOutput& out) {
 int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
                const util::Stopwatch& setupClock, render::RenderSettings& settings,
                image::Image& image, RenderReport& report) {
-    scene::DiskFileSource files;
-    Expected<scene::LoadedWorld> loaded = scene::LoadWorld(flags.scene, format, files);
+    Expected<scene::LoadedWorld> loaded = LoadRenderWorld(flags.scene, format);
     if (!loaded) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return kExitInput;
@@ -177,7 +177,7 @@ int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
 int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
                     const util::Stopwatch& setupClock, const std::string& journalPath,
                     render::RenderSettings& settings, image::Image& image, RenderReport& report) {
-    Expected<farm::FarmScene> read = farm::ReadFarmScene(flags.scene, format);
+    Expected<farm::FarmScene> read = ReadRenderFarmScene(flags.scene, format);
     if (!read) {
         std::fprintf(stderr, "%s\n", read.status().message().c_str());
         return kExitInput;
@@ -304,8 +304,11 @@ int RunRender(const RenderFlags& flags) {
 
 void RegisterRenderCommand(CLI::App& app, int& exitCode) {
     auto flags = std::make_shared<RenderFlags>();
-    CLI::App* cmd = app.add_subcommand("render", "Render a scene (SDL or NFF) to an image");
-    cmd->add_option("scene", flags->scene, "scene file (.sdl, or .nff)")
+    CLI::App* cmd = app.add_subcommand(
+        "render",
+        "Render a scene (SDL or NFF, or a bundle of one made by rayfarm bundle) to an image");
+    cmd->add_option("scene", flags->scene,
+                    "scene file (.sdl or .nff), or a scene bundle (.rfb: rayfarm bundle)")
         ->required()
         ->check(CLI::ExistingFile);
     cmd->add_option("-o,--output", flags->output,

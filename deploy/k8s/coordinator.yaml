@@ -1,10 +1,13 @@
-# One farm render as a Kubernetes Job: the coordinator renders the scene from the ConfigMap
-# "rayfarm-scene" with the workers of workers.yaml, listening on port 5555 behind the Service
-# "rayfarm-coordinator". The image lands on the PersistentVolumeClaim "rayfarm-output".
-#   kubectl create configmap rayfarm-scene --from-file=scene.sdl=scenes/showcase.sdl
+# One farm render as a Kubernetes Job: the coordinator renders the scene bundle from the
+# ConfigMap "rayfarm-scene" with the workers of workers.yaml, listening on port 5555 behind
+# the Service "rayfarm-coordinator". The image lands on the PersistentVolumeClaim
+# "rayfarm-output".
+#   rayfarm bundle scenes/showcase.sdl -o showcase.rfb
+#   kubectl create configmap rayfarm-scene --from-file=scene.rfb=showcase.rfb
 #   kubectl apply -f deploy/k8s/
-# (Scene assets -- includes, meshes, textures -- go into the same ConfigMap, keyed by the
-# names the scene uses.)
+# The bundle is the scene and every file it reads (includes, meshes, textures) in one file,
+# so the ConfigMap has one key and no folder names to map (a ConfigMap holds at most 1 MiB:
+# a larger bundle goes on a volume instead).
 # Keys (deploy/README.md, "Keys"): the Secret "rayfarm-coordinator-key" holds coordinator.key,
 # "rayfarm-authorized-workers" the admitted workers' NAME.pub files.
 apiVersion: v1
@@ -52,7 +55,7 @@ spec:
           args:
             - >-
               install -m 600 /secrets/coordinator.key /run/rayfarm/coordinator.key &&
-              exec /usr/local/bin/rayfarm render /scene/scene.sdl -o /out/image.png
+              exec /usr/local/bin/rayfarm render /scene/scene.rfb -o /out/image.png
               --listen 'tcp://*:5555' --key /run/rayfarm/coordinator.key
               --authorized-workers /authorized-workers --worker-timeout 120
               --stats /out/stats.json

@@ -1,7 +1,10 @@
 #!/bin/bash
 # One farm render on a Slurm allocation: the coordinator runs in the batch step (on the first
 # node), one rayfarm-worker per node uses every CPU Slurm gives it.
-#   sbatch --nodes=8 deploy/slurm/rayfarm.sbatch scenes/showcase.sdl out/showcase.png
+#   rayfarm bundle scenes/showcase.sdl -o showcase.rfb
+#   sbatch --nodes=8 deploy/slurm/rayfarm.sbatch showcase.rfb out/showcase.png
+# SCENE is a scene bundle (one file, the same wherever the job's first node finds it) or a
+# scene file whose assets are readable from that node.
 # Keys: $RAYFARM_KEYS (default ~/.rayfarm, on the shared file system, mode 0700) holds
 # coordinator.key, coordinator.pub, worker.key and authorized-workers/worker.pub, made once
 # with rayfarm keygen (deploy/README.md, "Keys"); every node runs as you and reads them there.
@@ -13,8 +16,8 @@
 #SBATCH --output=rayfarm-%j.log
 set -euo pipefail
 
-scene=${1:?usage: sbatch rayfarm.sbatch SCENE OUTPUT}
-output=${2:?usage: sbatch rayfarm.sbatch SCENE OUTPUT}
+scene=${1:?usage: sbatch rayfarm.sbatch SCENE.rfb OUTPUT}
+output=${2:?usage: sbatch rayfarm.sbatch SCENE.rfb OUTPUT}
 bin=${RAYFARM_BIN:-$(dirname "$(command -v rayfarm)")}
 port=${RAYFARM_PORT:-5555}
 keys=${RAYFARM_KEYS:-$HOME/.rayfarm}

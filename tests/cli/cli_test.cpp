@@ -362,17 +362,20 @@ TEST_F(Cli, EveryVerbExitsWithTheDocumentedCodes) {
     EXPECT_EQ(Rayfarm("convert " + scene).exitCode, 2);
     EXPECT_EQ(Rayfarm("trade " + scene + " --bogus").exitCode, 2);
     EXPECT_EQ(Rayfarm("keygen").exitCode, 2);
+    EXPECT_EQ(Rayfarm("bundle " + scene + " -o " + Path("x.png")).exitCode, 2);
     EXPECT_EQ(Rayfarm("").exitCode, 2);
     // 3: an input.
     EXPECT_EQ(Rayfarm("render " + broken + " -o " + Path("a.png")).exitCode, 3);
     EXPECT_EQ(Rayfarm("render " + broken + " -o " + Path("a.png") + " --workers 1").exitCode, 3);
     EXPECT_EQ(Rayfarm("convert " + broken + " -o " + Path("b.sdl")).exitCode, 3);
+    EXPECT_EQ(Rayfarm("bundle " + broken + " -o " + Path("b.rfb")).exitCode, 3);
     EXPECT_EQ(Rayfarm("compare " + scene + " " + scene).exitCode, 3);
     // 4: an output.
     EXPECT_EQ(
         Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --stats /proc/x.json").exitCode,
         4);
     EXPECT_EQ(Rayfarm("convert " + scene + " -o /proc/x.sdl").exitCode, 4);
+    EXPECT_EQ(Rayfarm("bundle " + scene + " -o /proc/x.rfb").exitCode, 4);
     // 5: the farm. Nobody connects to this endpoint.
     CommandResult lonely =
         Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --listen ipc://" +
@@ -440,6 +443,41 @@ TEST_F(Cli, ConvertWritesAssetPathsRelativeToTheOutput) {
                                "exist"),
               std::string::npos)
         << missing.err;
+}
+
+// A scene in a folder tree becomes one file that renders anywhere, in this process and on a
+// farm, to the bytes of the scene itself; a damaged bundle is refused by name.
+TEST_F(Cli, ABundleRendersAsItsSceneFromAnywhere) {
+    fs::create_directories(dir_ / "scenes" / "textures");
+    fs::copy_file(Source("scenes/textures/checker.png"), dir_ / "scenes" / "textures" / "c.png");
+    Write("scenes/materials.inc", "material m { kd 1  texture \"textures/c.png\" }\n");
+    Write("scenes/t.sdl",
+          "include \"materials.inc\"\nimage { width 24  height 16  samples 2 }\n"
+          "sphere { center 0 0 -3 radius 1 material m }\nlight { center 0 5 5 }\n");
+    const std::string inDir = "cd " + dir_.string() + " &&";
+    ASSERT_EQ(Rayfarm("render scenes/t.sdl -o scene.exr -q", inDir).exitCode, 0);
+    const CommandResult packed = Rayfarm("bundle scenes/t.sdl -o t.rfb", inDir);
+    ASSERT_EQ(packed.exitCode, 0) << packed.err;
+    EXPECT_NE(packed.out.find("wrote t.rfb: t.sdl and 2 more files"), std::string::npos)
+        << packed.out;
+    // No name of this machine's folders travels in the bundle.
+    EXPECT_EQ(Slurp(Path("t.rfb")).find(dir_.string()), std::string::npos);
+    fs::remove_all(dir_ / "scenes");
+    ASSERT_EQ(Rayfarm("render t.rfb -o here.exr -q", inDir).exitCode, 0);
+    const CommandResult farm = Rayfarm("render t.rfb -o farm.exr -q --workers 1", inDir);
+    ASSERT_EQ(farm.exitCode, 0) << farm.err;
+    for (const char* image : {"here.exr", "farm.exr"}) {
+        const CommandResult same = Rayfarm("compare scene.exr " + std::string(image), inDir);
+        EXPECT_EQ(same.exitCode, 0) << image << ": " << same.out;
+    }
+
+    std::string damaged = Slurp(Path("t.rfb"));
+    damaged.resize(damaged.size() - 7);
+    Write("cut.rfb", damaged);
+    const CommandResult cut = Rayfarm("render cut.rfb -o cut.png -q", inDir);
+    EXPECT_EQ(cut.exitCode, 3);
+    EXPECT_NE(cut.err.find("cut.rfb: the scene bundle is damaged"), std::string::npos) << cut.err;
+    EXPECT_FALSE(fs::exists(Path("cut.png")));
 }
 
 }  // namespace
