@@ -222,7 +222,7 @@ Expected<FarmOutput> Coordinator::Run() {
     if (status.ok() && authenticator_) reloadSignal.emplace();
     if (status.ok()) status = Loop();
     ReleaseAll();
-    local_.Stop(kLocalWorkerGraceSeconds);
+    local_.Stop(kLocalWorkerGraceSeconds, ReleasedLocalWorkers());
     if (!status.ok()) {
         progress_.Finish(Progress());
         return status;
@@ -440,6 +440,14 @@ void Coordinator::ReleaseAll() {
     release.mutable_release()->set_render_id(renderId_);
     for (auto& [peer, w] : workers_) SendTo(peer, release);
     router_.set(zmq::sockopt::linger, kReleaseLingerMs);
+}
+
+std::vector<pid_t> Coordinator::ReleasedLocalWorkers() const {
+    std::vector<pid_t> pids;
+    for (const auto& [peer, w] : workers_) {
+        if (w.stats.local) pids.push_back(pid_t(w.stats.pid));
+    }
+    return pids;
 }
 
 FarmProgress Coordinator::Progress() const {

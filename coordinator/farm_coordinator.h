@@ -99,6 +99,8 @@ private:
     Status CollectOwnResults();
     void Discard(const Order& order);
     void LogVerification() const;
+    // The local workers ReleaseAll() told that the render is over: the ones that joined.
+    std::vector<pid_t> ReleasedLocalWorkers() const;
     void ReleaseAll();
     void Report(bool final);
     FarmProgress Progress() const;

@@ -96,7 +96,7 @@ bool LocalWorkers::Owns(pid_t pid) const {
     return std::find(pids_.begin(), pids_.end(), pid) != pids_.end();
 }
 
-void LocalWorkers::Stop(double graceSeconds) {
+void LocalWorkers::Stop(double graceSeconds, const std::vector<pid_t>& released) {
     auto waitAll = [this](double seconds) {
         util::Stopwatch clock;
         for (;;) {
@@ -106,6 +106,11 @@ void LocalWorkers::Stop(double graceSeconds) {
         }
     };
     if (pids_.empty()) return;
+    for (pid_t pid : pids_) {
+        if (std::find(released.begin(), released.end(), pid) == released.end()) {
+            kill(pid, SIGTERM);
+        }
+    }
     waitAll(graceSeconds);
     for (pid_t pid : pids_) kill(pid, SIGTERM);
     waitAll(2.0);

@@ -49,12 +49,15 @@ public:
     // Reaps children that have exited since the last call.
     std::vector<Exit> Reap();
     int running() const { return int(pids_.size()); }
+    const std::vector<pid_t>& pids() const { return pids_; }  // running, by start order
     int started() const { return started_; }
     bool Owns(pid_t pid) const;
 
-    // Waits up to `graceSeconds` for the children to exit on their own (they were released),
-    // then sends SIGTERM, waits a little more, and SIGKILLs whatever is left.
-    void Stop(double graceSeconds);
+    // Waits up to `graceSeconds` for the children in `released` to exit on their own (they
+    // were sent a Release and run --once), then sends SIGTERM, waits a little more, and
+    // SIGKILLs whatever is left. A child not in `released` never joined (its hello came too
+    // late, or never) and would wait for a render that is over: it gets SIGTERM at once.
+    void Stop(double graceSeconds, const std::vector<pid_t>& released = {});
 
 private:
     std::vector<pid_t> pids_;
