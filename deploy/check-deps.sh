@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-commands=(bash sh make cmake ninja c++ clang++-14 clang-format-14 pkg-config protoc readelf gnuplot idiff "$@")
+commands=(bash sh make cmake ninja c++ clang++-14 clang-format-14 pkg-config protoc readelf gnuplot idiff sqlite3 "$@")
 
 mapfile -t listed < <(bash deploy/install-deps.sh --list)
 # The list and everything it pulls in (Depends and Pre-Depends, recursively).

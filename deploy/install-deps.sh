@@ -13,6 +13,8 @@ packages=(
     libopenimageio-dev openimageio-tools   # image read/write, textures; idiff for checks
     libpng-dev                             # PNG output without loading OpenImageIO
     zlib1g-dev                             # the farm journal's checksums (CRC-32)
+    libsqlite3-dev sqlite3                 # the service's state (service/); the tool checks it in a test
+    libsodium-dev                          # SHA-256 names of the service's blobs
     libgtest-dev libgmock-dev              # unit and integration tests
     libbenchmark-dev                       # bench/
     libcli11-dev                           # argument parsing
