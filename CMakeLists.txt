@@ -55,6 +55,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)  # CMake's FindPNG: PNG::PNG with zlib
 find_package(ZLIB REQUIRED)  # the journal's record checksums (CRC-32)
 find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)  # the service's state (service/): CMake's module, SQLite::SQLite3
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)  # the service's blob hashes (SHA-256)
 
 # One warning list for every target of ours.
 add_library(rayfarm_warnings INTERFACE)
@@ -121,6 +123,7 @@ if(RAYFARM_SANITIZE)
     target_link_options(rayfarm_image_oiio PRIVATE -Wl,-z,undefs)
 endif()
 add_subdirectory(proto)
+add_subdirectory(service)
 add_subdirectory(trade)
 add_subdirectory(coordinator)
 add_subdirectory(cli)
