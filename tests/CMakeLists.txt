@@ -82,6 +82,12 @@ foreach(scenario plain netem slow_link cut_link stuck_worker)
                          TIMEOUT 120 RESOURCE_LOCK netns)
 endforeach()
 
+# The service's store under kill -9 (tests/service/): a child process records tiles until it is
+# killed at a seeded random moment; every reopen must hold each tile it reported, whole and
+# once. The sqlite3 tool checks the file at the end, with no code of ours.
+rayfarm_add_test(service_crash_test SOURCES service/store_crash_test.cpp LIBS rayfarm::service
+                 LABELS "service;chaos")
+
 # Every C++ source formatted as .clang-format says (cmake/check_format.sh --fix formats them).
 add_test(NAME sources_are_formatted COMMAND bash ${CMAKE_SOURCE_DIR}/cmake/check_format.sh)
 set_tests_properties(sources_are_formatted PROPERTIES LABELS "lint")
