@@ -24,3 +24,9 @@ if(RAYFARM_BENCH_EMBREE)
 else()
     target_compile_definitions(rayfarm-bench-rays PRIVATE RAYFARM_HAVE_EMBREE=0)
 endif()
+
+# The service's store (service/job_store.h): tiles/s and CPU per tile, listing 5,000 jobs and
+# reopening after a restart, per synchronous mode. Medians: see the comment atop the source.
+add_executable(rayfarm-bench-store store_bench.cpp)
+target_link_libraries(rayfarm-bench-store PRIVATE rayfarm::service benchmark::benchmark
+                      rayfarm::warnings)
