@@ -40,6 +40,18 @@ namespace rayfarm::service {
 // tile already recorded) are values (Outcome), so the API can answer 404/409 and the scheduler
 // can ignore duplicates without parsing messages.
 
+//
+// How the two users drive it
+// - The API, on a submission: MissingBlobs(hashes the client names) -> the client uploads
+//   those -> PutBlob each -> CreateJob (queued). Pause/resume/cancel are SetState(kPaused /
+//   kQueued / kCanceled, "by WHO"); kRefused answers 409, kUnknownJob 404. Lists: ListJobs
+//   with the cursor of the last page. The preview: ForEachTile.
+// - The scheduler, at start and after a restart: RunnableJobs() (priority, then age), and
+//   per job TileIndices() to skip what is done and ForEachTile() to refill its image. While
+//   running: SetState(kRunning) when it deals a job's first tile, RecordTile for every
+//   accepted result before it counts as done (kNoChange: a duplicate, drop it), DiscardTile
+//   when verification takes one back, SetState(kDone or kFailed) at the end.
+
 using JobId = int64_t;
 
 // How much of an accepted tile a crash can lose. Against a crash of the process (kill -9, a
