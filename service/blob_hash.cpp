@@ -20,7 +20,7 @@ std::string BlobHash(std::string_view bytes) {
 }
 
 bool IsBlobHash(std::string_view text) {
-    if (text.size() != 2 * crypto_hash_sha256_BYTES) return false;
+    if (text.size() != 2 * size_t{crypto_hash_sha256_BYTES}) return false;
     for (char c : text) {
         if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
     }
