@@ -7,6 +7,7 @@
 #include <random>
 
 #include "common/farm/convert.h"
+#include "common/farm/message_size.h"
 #include "common/render/tile_order.h"
 #include "common/scene/load_scene.h"
 #include "common/util/log.h"
@@ -80,7 +81,12 @@ Status Coordinator::Start() {
     farm::ToProto(bundle_, bundleHash_, bundleMessage_.mutable_bundle());
     farm::ToProto(settings_, &settingsMessage_);
     RAYFARM_RETURN_IF_ERROR(PrepareResultCheck());
-    net::ConfigureSocket(router_);
+    // Nothing a worker sends is bigger than its largest tile's result: a frame that claims
+    // more is dropped with its connection before libzmq allocates it.
+    net::ConfigureSocket(router_, farm::LargestWorkerMessageBytes(settings_));
+    gate_.emplace(context_, router_,
+                  net::GateRules{kHelloWithinSeconds, kMaxConnectionsWithoutHello,
+                                 kHelloChanceSeconds, kHardMaxConnectionsWithoutHello});
     RAYFARM_RETURN_IF_ERROR(StartCurve());
     RAYFARM_RETURN_IF_ERROR(OpenJournal());
     RAYFARM_RETURN_IF_ERROR(BindAndStartLocalWorkers());
@@ -221,6 +227,7 @@ Expected<FarmOutput> Coordinator::Run() {
     std::optional<ReloadSignal> reloadSignal;
     if (status.ok() && authenticator_) reloadSignal.emplace();
     if (status.ok()) status = Loop();
+    ReportGate();
     ReleaseAll();
     local_.Stop(kLocalWorkerGraceSeconds, ReleasedLocalWorkers());
     if (!status.ok()) {
@@ -290,6 +297,8 @@ Status Coordinator::Loop() {
             HandleMessage(incoming);
             if (fatal_) return *fatal_;
         }
+        // After the messages: a hello that waited in the queue through a slow turn still counts.
+        gate_->Update(net::Clock::now());
         RAYFARM_RETURN_IF_ERROR(CollectOwnResults());
         const auto now = net::Clock::now();
         CheckLocalProcesses();
@@ -306,6 +315,24 @@ Status Coordinator::Loop() {
         Report(false);
     }
     return Status::Ok();
+}
+
+void Coordinator::ReportGate() const {
+    if (!gate_) return;
+    const net::ConnectionGate::Counters& c = gate_->counters();
+    if (c.closedSilent + c.closedExcess + closedConnectionMessages_ +
+            peerTroubleLines_.totalHeldBack() ==
+        0) {
+        return;
+    }
+    spdlog::warn(
+        "farm: render {}: {} connections, {} said hello; closed {} that said nothing "
+        "for {:.0f} s and {} beyond the {} that may wait at once (or {} for under "
+        "{:.0f} s); ignored {} messages of closed connections; held back {} log lines "
+        "about bad messages",
+        Short(), c.accepted, c.introduced, c.closedSilent, kHelloWithinSeconds, c.closedExcess,
+        kMaxConnectionsWithoutHello, kHardMaxConnectionsWithoutHello, kHelloChanceSeconds,
+        closedConnectionMessages_, peerTroubleLines_.totalHeldBack());
 }
 
 WorkerConnection* Coordinator::Find(const std::string& peer) {

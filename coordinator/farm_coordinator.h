@@ -10,11 +10,13 @@
 #include "common/farm/bundle.h"
 #include "common/farm/result_check.h"
 #include "common/farm/tile_key.h"
+#include "common/net/connection_gate.h"
 #include "common/net/framing.h"
 #include "common/net/heartbeat.h"
 #include "common/net/zap_authenticator.h"
 #include "common/render/assembler.h"
 #include "common/render/filter.h"
+#include "common/util/line_budget.h"
 #include "common/util/stopwatch.h"
 #include "coordinator/farm.h"
 #include "coordinator/farm_processes.h"
@@ -33,6 +35,22 @@ namespace rayfarm::coordinator {
 // Workers that must say they cannot load the scene before the render fails on their word:
 // two independent ones, since any one peer may lie. (Or fewer, when no other can come.)
 inline constexpr int kBundleErrorAgreement = 2;
+
+// Connections that have not said hello: closed after this long (a worker's hello comes within
+// a round trip of its connection, so this is ample on any network), and never more than this
+// many at once that have had a second's chance (the longest waiting go), nor more than the hard
+// bound at all. Bounded, a flood of silent or unauthenticated connections cannot fill the file
+// table and lock real workers out; the second's chance keeps a burst of real workers (a farm
+// coming back to a restarted coordinator) from losing its hellos.
+inline constexpr double kHelloWithinSeconds = 5;
+inline constexpr size_t kMaxConnectionsWithoutHello = 64;
+inline constexpr double kHelloChanceSeconds = 1;
+inline constexpr size_t kHardMaxConnectionsWithoutHello = 256;
+// Log lines caused by peers' bad messages (malformed, from unknown peers), a second; the rest
+// are counted and named by the next one.
+inline constexpr int kPeerTroubleLinesPerSecond = 10;
+// Refusals (another protocol version) kept for the error when no worker could join.
+inline constexpr size_t kRefusalsKept = 8;
 
 // One connected worker, as the broker sees it: its connection and its statistics. Its
 // credit, tiles and failures are in the TileBook, under the same peer.
@@ -75,6 +93,10 @@ private:
     Status Loop();
     // Answering messages (farm_messages.cpp).
     void HandleMessage(const net::Incoming& incoming);
+    // Whether a line about a peer's bad message may be logged now (kPeerTroubleLinesPerSecond;
+    // the first one after a pause says how many were held back).
+    bool PeerTroubleLineAllowed();
+    void ReportGate() const;
     void HandleBody(WorkerConnection& worker, const proto::Envelope& e);
     void HandleHello(const net::Incoming& incoming);
     void HandleCredit(WorkerConnection& worker, int count);
@@ -128,6 +150,9 @@ private:
     // bound handler libzmq admits every CURVE client. Null without --key.
     std::unique_ptr<net::ZapAuthenticator> authenticator_;
     zmq::socket_t router_;
+    std::optional<net::ConnectionGate> gate_;  // watches router_; set by Start(), before any bind
+    uint64_t closedConnectionMessages_ = 0;    // read from connections the gate closed: ignored
+    util::LineBudget peerTroubleLines_{kPeerTroubleLinesPerSecond};
     net::WireCounters counters_;
     PrivateDir privateDir_;
     LocalWorkers local_;

@@ -32,6 +32,16 @@ proto::Envelope ProtocolError(const std::string& message, bool reconnect = false
 
 }  // namespace
 
+bool Coordinator::PeerTroubleLineAllowed() {
+    uint64_t heldBack = 0;
+    if (!peerTroubleLines_.Allow(net::Clock::now(), &heldBack)) return false;
+    if (heldBack > 0) {
+        spdlog::warn("farm: render {}: {} more lines about peers' bad messages held back", Short(),
+                     heldBack);
+    }
+    return true;
+}
+
 void Coordinator::HandleMessage(const net::Incoming& incoming) {
     // CURVE and the authenticator let no byte of an unadmitted peer through; this only
     // guards that promise.
@@ -39,10 +49,19 @@ void Coordinator::HandleMessage(const net::Incoming& incoming) {
     // A revoked worker's connection stays open (a ROUTER cannot close one), but it is heard
     // no more: no result, credit or hello of it counts.
     if (revokedPeers_.count(incoming.peer) != 0) return;
+    // What came on a connection the gate closed (silent too long, or one too many) is not
+    // answered: the peer is gone, or soon will be.
+    if (gate_->Closed(incoming.sourceFd, net::Clock::now())) {
+        ++closedConnectionMessages_;
+        return;
+    }
     WorkerConnection* worker = Find(incoming.peer);
     if (!incoming.status.ok()) {
-        spdlog::warn("farm: render {}: worker {}: {}", Short(),
-                     worker ? worker->stats.id : UnknownPeer(incoming), incoming.status.message());
+        if (PeerTroubleLineAllowed()) {
+            spdlog::warn("farm: render {}: worker {}: {}", Short(),
+                         worker ? worker->stats.id : UnknownPeer(incoming),
+                         incoming.status.message());
+        }
         SendTo(incoming.peer, ProtocolError(incoming.status.message()));
         if (worker) worker->liveness.Heard(net::Clock::now());
         return;
@@ -50,6 +69,8 @@ void Coordinator::HandleMessage(const net::Incoming& incoming) {
     const proto::Envelope& e = incoming.envelope;
     if (e.has_hello()) {
         HandleHello(incoming);
+        // Accepted: its connection is a worker's now, no longer on the gate's clock.
+        if (Find(incoming.peer)) gate_->Introduced(incoming.sourceFd, net::Clock::now());
         return;
     }
     if (!worker) {
@@ -89,12 +110,15 @@ void Coordinator::HandleBody(WorkerConnection& worker, const proto::Envelope& e)
             Retire(worker, "left");
             break;
         case proto::Envelope::kProtocolError:
+            if (!PeerTroubleLineAllowed()) break;
             spdlog::warn("farm: render {}: worker {} reports: {}", Short(), worker.stats.id,
                          farm::PeerText(e.protocol_error().message()));
             break;
         default:
-            spdlog::warn("farm: render {}: worker {}: unexpected {}; ignored", Short(),
-                         worker.stats.id, net::BodyName(e));
+            if (PeerTroubleLineAllowed()) {
+                spdlog::warn("farm: render {}: worker {}: unexpected {}; ignored", Short(),
+                             worker.stats.id, net::BodyName(e));
+            }
             SendTo(worker.peer, ProtocolError(std::string("unexpected ") + net::BodyName(e)));
             break;
     }
@@ -102,7 +126,7 @@ void Coordinator::HandleBody(WorkerConnection& worker, const proto::Envelope& e)
 }
 
 void Coordinator::HandleCredit(WorkerConnection& worker, int count) {
-    if (!book_.Credit(worker.peer, count)) {
+    if (!book_.Credit(worker.peer, count) && PeerTroubleLineAllowed()) {
         spdlog::warn("farm: render {}: worker {}: credit of {} ignored", Short(), worker.stats.id,
                      count);
     }
@@ -124,8 +148,12 @@ void Coordinator::HandleHello(const net::Incoming& incoming) {
     const std::string& keyName = incoming.authenticatedName;
     const proto::Hello& hello = incoming.envelope.hello();
     if (const std::string reason = RefusalOf(hello); !reason.empty()) {
-        spdlog::error("farm: render {}: refused {}: {}", Short(), UnknownPeer(incoming), reason);
-        refusals_.push_back(reason);
+        if (PeerTroubleLineAllowed()) {
+            spdlog::error("farm: render {}: refused {}: {}", Short(), UnknownPeer(incoming),
+                          reason);
+        }
+        // The first few say what went wrong; a flood of them would only grow the error.
+        if (refusals_.size() < kRefusalsKept) refusals_.push_back(reason);
         proto::Envelope refused;
         refused.mutable_refused()->set_reason(reason);
         SendTo(peer, refused);

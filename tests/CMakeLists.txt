@@ -54,7 +54,7 @@ if(security_test_sources)
                      security/forger.cpp
                      LIBS rayfarm::coordinator rayfarm::worker rayfarm::render rayfarm::scene cppzmq
                      LABELS "security")
-    add_dependencies(security_test rayfarm-worker)
+    add_dependencies(security_test rayfarm rayfarm-worker)
 endif()
 
 # The coordinator dies (kill -9, SIGTERM, a cut journal) and `rayfarm render --resume` must

@@ -148,6 +148,8 @@ bool ReceiveFrom(zmq::socket_t& router, Incoming* incoming, WireCounters* counte
     incoming->authenticatedName = AuthenticatedName(parts.back());
     incoming->authenticatedKey = AuthenticatedKey(parts.back());
     Count(parts, 1, incoming, counters);
+    // Deprecated in libzmq but still served: the one way to tie a message to its connection.
+    incoming->sourceFd = zmq_msg_get(parts.back().handle(), ZMQ_SRCFD);
     if (parts.size() != 2) {
         incoming->status = Status::Error("message of " + std::to_string(parts.size() - 1) +
                                          " frames; the farm sends one");
@@ -157,9 +159,9 @@ bool ReceiveFrom(zmq::socket_t& router, Incoming* incoming, WireCounters* counte
     return true;
 }
 
-void ConfigureSocket(zmq::socket_t& socket) {
+void ConfigureSocket(zmq::socket_t& socket, int64_t maxMessageBytes) {
     socket.set(zmq::sockopt::linger, 0);
-    socket.set(zmq::sockopt::maxmsgsize, kMaxMessageBytes);
+    socket.set(zmq::sockopt::maxmsgsize, maxMessageBytes);
 }
 
 }  // namespace rayfarm::net

@@ -32,6 +32,9 @@ struct Incoming {
     proto::Envelope envelope;
     Status status;  // not ok: the frame is not a usable Envelope (envelope is empty)
     size_t bytes = 0;
+    // The file descriptor of the sender's connection (ROUTER side only; -1 when the transport
+    // has none), which ConnectionGate knows connections by.
+    int sourceFd = -1;
 };
 
 // The name of the envelope's body ("tile_result", ...; "empty" when none is set), for logs.
@@ -50,7 +53,8 @@ bool Receive(zmq::socket_t& dealer, Incoming* incoming, WireCounters* counters);
 bool ReceiveFrom(zmq::socket_t& router, Incoming* incoming, WireCounters* counters);
 
 // Options every farm socket gets: LINGER 0 (a dead peer never blocks shutdown) and a
-// maximum message size.
-void ConfigureSocket(zmq::socket_t& socket);
+// maximum message size, beyond which ZeroMQ drops the connection before reading the frame
+// (a coordinator passes what its render's largest worker message needs).
+void ConfigureSocket(zmq::socket_t& socket, int64_t maxMessageBytes = kMaxMessageBytes);
 
 }  // namespace rayfarm::net
