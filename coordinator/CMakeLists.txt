@@ -10,6 +10,6 @@ add_library(rayfarm::coordinator ALIAS rayfarm_coordinator)
 target_link_libraries(rayfarm_coordinator PRIVATE ZLIB::ZLIB)
 
 rayfarm_add_test(journal_test SOURCES journal_test.cpp LIBS rayfarm::coordinator LABELS "farm")
-rayfarm_add_test(coordinator_test SOURCES tile_book_test.cpp farm_hello_test.cpp farm_journal_test.cpp
-                 verify_test.cpp farm_processes_test.cpp
+rayfarm_add_test(coordinator_test SOURCES tile_book_test.cpp job_board_test.cpp farm_hello_test.cpp
+                 farm_journal_test.cpp verify_test.cpp farm_processes_test.cpp
                  LIBS rayfarm::coordinator LABELS "farm")

@@ -68,8 +68,8 @@ Coordinator::Coordinator(const farm::SceneBundle& bundle, const render::RenderSe
       layout_(settings.width, settings.height, settings.tileSize, filter_),
       assembler_(layout_, filter_),
       renderId_(NewRenderId()),
-      book_(renderId_, layout_.tileCount(), RulesOf(options, settings),
-            [] { return net::Clock::now(); }),
+      board_([] { return net::Clock::now(); }),
+      book_(board_.Add(renderId_, layout_.tileCount(), RulesOf(options, settings))),
       router_(context_, zmq::socket_type::router),
       ownRenderer_(bundle, settings),
       progress_(options.progressBar, stderr) {
@@ -303,7 +303,7 @@ Status Coordinator::Loop() {
         const auto now = net::Clock::now();
         CheckLocalProcesses();
         CheckLiveness(now);
-        RAYFARM_RETURN_IF_ERROR(book_.ExpireDeadlines());
+        RAYFARM_RETURN_IF_ERROR(board_.ExpireDeadlines());
         Dispatch();
         for (auto& [peer, w] : workers_) {
             if (!w.heartbeat.Due(now)) continue;
@@ -351,13 +351,13 @@ void Coordinator::Dispatch() {
     // is really shared.
     const bool waiting = options_.waitForWorkers > 0 &&
                          clock_.Seconds() < options_.workerTimeoutSeconds &&
-                         book_.ReadyWorkers() < options_.waitForWorkers;
-    if (!waiting) book_.Deal();
+                         board_.ReadyWorkers() < options_.waitForWorkers;
+    if (!waiting) board_.Deal();
     SendOrders();
 }
 
 void Coordinator::SendOrders() {
-    for (const Order& order : book_.TakeOrders()) {
+    for (const Order& order : board_.TakeOrders()) {
         if (order.kind == Order::Kind::kRenderHere) {
             ownRenderer_.Request(order.key.tileIndex);
             continue;
@@ -382,7 +382,7 @@ void Coordinator::SendOrders() {
 }
 
 void Coordinator::Retire(WorkerConnection& worker, const std::string& state) {
-    book_.Leave(worker.peer);
+    board_.Leave(worker.peer);
     worker.stats.state = state;
     worker.stats.tilesPerSecond = worker.stats.tiles / std::max(1e-9, worker.joined.Seconds());
     retired_.push_back(worker.stats);

@@ -21,14 +21,15 @@
 #include "coordinator/farm.h"
 #include "coordinator/farm_processes.h"
 #include "coordinator/farm_progress.h"
+#include "coordinator/job_board.h"
 #include "coordinator/journal.h"
 #include "coordinator/own_renderer.h"
 #include "coordinator/tile_book.h"
 
 // The broker behind RenderOnFarm, shared by farm.cpp (start, loop, timers, output) and
 // farm_messages.cpp (answering each message); nothing else includes it. It owns the socket,
-// decodes, keeps the workers' connections (liveness, heartbeats, stats) and asks the TileBook
-// what to deal, requeue, fence, back up, expire or block.
+// decodes, keeps the workers' connections (liveness, heartbeats, stats) and asks the JobBoard
+// (with this render its one job) what to deal, requeue, fence, back up, expire or block.
 
 namespace rayfarm::coordinator {
 
@@ -140,7 +141,8 @@ private:
     render::Assembler assembler_;
     std::optional<farm::ResultCheck> resultCheck_;  // set by Start()
     const uint64_t renderId_;
-    TileBook book_;
+    JobBoard board_;
+    TileBook& book_;  // the render's book: the one job of board_
     std::string bundleHash_;
     proto::Envelope bundleMessage_;
     proto::RenderSettings settingsMessage_;

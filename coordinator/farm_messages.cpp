@@ -126,7 +126,7 @@ void Coordinator::HandleBody(WorkerConnection& worker, const proto::Envelope& e)
 }
 
 void Coordinator::HandleCredit(WorkerConnection& worker, int count) {
-    if (!book_.Credit(worker.peer, count) && PeerTroubleLineAllowed()) {
+    if (!board_.Credit(worker.peer, count) && PeerTroubleLineAllowed()) {
         spdlog::warn("farm: render {}: worker {}: credit of {} ignored", Short(), worker.stats.id,
                      count);
     }
@@ -183,7 +183,7 @@ void Coordinator::HandleHello(const net::Incoming& incoming) {
     spdlog::info("farm: render {}: worker {} joined from {} ({} threads{})", Short(), w.stats.id,
                  WhereFrom(hello), hello.threads(), w.stats.local ? ", local" : "");
     joinOrder_.push_back(w.stats.id);
-    book_.Join(peer, w.stats.id);
+    board_.Join(peer, w.stats.id);
 
     proto::Envelope welcome;
     proto::Welcome* m = welcome.mutable_welcome();
@@ -199,7 +199,7 @@ void Coordinator::HandleHello(const net::Incoming& incoming) {
 
 Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResult& message) {
     const farm::TileKey key = farm::FromProto(message.key());
-    if (!book_.Answer(worker.peer, key)) {
+    if (!board_.Answer(worker.peer, key)) {
         spdlog::debug("farm: render {}: worker {}: late result for tile {} attempt {} dropped",
                       Short(), worker.stats.id, key.tileIndex, key.attempt);
         return Status::Ok();
@@ -212,10 +212,10 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
         spdlog::warn("farm: render {}: worker {}: result for tile {} attempt {} rejected: {}",
                      Short(), worker.stats.id, key.tileIndex, key.attempt,
                      farm::PeerText(status.message()));
-        book_.Reject(worker.peer, key, farm::PeerText(status.message()));
+        board_.Reject(worker.peer, key, farm::PeerText(status.message()));
         return Status::Ok();
     }
-    const Verdict verdict = book_.Accept(worker.peer, key);
+    const Verdict verdict = board_.Accept(worker.peer, key);
     if (verdict != Verdict::kCompare) worker.stats.tiles += 1;  // a check is no tile of its own
     worker.stats.rays += result->rays;
     worker.stats.busySeconds += result->seconds;
@@ -227,7 +227,7 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
 
 Status Coordinator::HandleFailure(WorkerConnection& worker, const proto::TileFailed& failed) {
     const farm::TileKey key = farm::FromProto(failed.key());
-    const bool held = book_.Answer(worker.peer, key);
+    const bool held = board_.Answer(worker.peer, key);
     const std::string message = farm::PeerText(failed.message());
     if (failed.bundle_error() && key.renderId == renderId_) return BundleError(worker, message);
     if (!held) {
@@ -235,7 +235,7 @@ Status Coordinator::HandleFailure(WorkerConnection& worker, const proto::TileFai
                       Short(), worker.stats.id, key.tileIndex, key.attempt);
         return Status::Ok();
     }
-    return book_.Fail(worker.peer, key, message);
+    return board_.Fail(worker.peer, key, message);
 }
 
 Status Coordinator::BundleError(WorkerConnection& worker, const std::string& message) {

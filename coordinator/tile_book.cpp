@@ -10,10 +10,13 @@
 
 namespace rayfarm::coordinator {
 
-TileBook::TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules, Now now)
+TileBook::TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules, Now now,
+                   CreditLedger& credit, std::vector<Order>& orders)
     : renderId_(renderId),
       rules_(rules),
       now_(std::move(now)),
+      credit_(credit),
+      orders_(orders),
       tiles_(size_t(tileCount)),
       verify_(TilesToVerify(rules.verifySeed, tileCount, rules.verifyFraction)) {
     for (int i = 0; i < tileCount; ++i) pending_.push_back(i);
@@ -58,6 +61,10 @@ void TileBook::Leave(const std::string& peer) {
     workers_.erase(peer);
 }
 
+void TileBook::TakeOff(WorkerBook& worker, int index) {
+    copiesOut_ -= int(std::erase(worker.inFlight, index));
+}
+
 void TileBook::VoidCopies(const std::string& peer, WorkerBook& worker) {
     // Its copies are void whatever happens next; a tile whose other copy still runs on
     // another worker waits for that one instead of going back to the queue.
@@ -67,38 +74,21 @@ void TileBook::VoidCopies(const std::string& peer, WorkerBook& worker) {
         std::erase_if(tile.copies, [&](const Copy& c) { return c.peer == peer; });
         if (tile.copies.empty()) Redeal(index);
     }
+    copiesOut_ -= int(worker.inFlight.size());
     worker.inFlight.clear();
 }
 
-bool TileBook::Credit(const std::string& peer, int count) {
-    WorkerBook* worker = Find(peer);
-    if (!worker || count < 0 || count > kMaxCreditRequest) return false;
-    const int room = kMaxWorkerCredits - worker->credits - int(worker->inFlight.size()) -
-                     int(worker->cancelled.size());
-    worker->credits += std::clamp(count, 0, std::max(0, room));
-    worker->maxCredits = std::max(worker->maxCredits, worker->credits);
-    return true;
-}
-
-bool TileBook::Answer(const std::string& peer, const farm::TileKey& key) {
-    WorkerBook* worker = Find(peer);
-    if (!worker) return false;
+bool TileBook::Holds(const std::string& peer, const farm::TileKey& key) const {
+    if (workers_.count(peer) == 0) return false;
     const Tile* tile = Find(key);
-    const bool held = tile && (tile->stage == Stage::kOut || tile->stage == Stage::kChecking) &&
-                      FindCopy(*tile, peer, key.attempt) != nullptr;
-    const auto owed = std::find(worker->cancelled.begin(), worker->cancelled.end(), key);
-    const bool wasCancelled = owed != worker->cancelled.end();
-    if (wasCancelled) worker->cancelled.erase(owed);
-    if (held || wasCancelled) {
-        worker->credits = std::min(worker->credits + 1, std::max(1, worker->maxCredits));
-    }
-    return held;
+    return tile && (tile->stage == Stage::kOut || tile->stage == Stage::kChecking) &&
+           FindCopy(*tile, peer, key.attempt) != nullptr;
 }
 
 Verdict TileBook::Accept(const std::string& peer, const farm::TileKey& key) {
     Tile* tile = Find(key);
     RAYFARM_CHECK(tile && FindCopy(*tile, peer, key.attempt));
-    std::erase(Find(peer)->inFlight, key.tileIndex);
+    TakeOff(*Find(peer), key.tileIndex);
     auto isWinner = [&](const Copy& c) { return c.peer == peer && c.attempt == key.attempt; };
     if (tile->stage == Stage::kChecking) {
         // The second opinion: the caller compares it with the held result.
@@ -245,7 +235,7 @@ Status TileBook::Fail(const std::string& peer, const farm::TileKey& key,
                       const std::string& message) {
     Tile* tile = Find(key);
     RAYFARM_CHECK(tile && FindCopy(*tile, peer, key.attempt));
-    std::erase(Find(peer)->inFlight, key.tileIndex);
+    TakeOff(*Find(peer), key.tileIndex);
     std::erase_if(tile->copies,
                   [&](const Copy& c) { return c.peer == peer && c.attempt == key.attempt; });
     spdlog::warn("farm: render {}: worker {}: tile {} attempt {} failed: {}",
@@ -265,9 +255,13 @@ void TileBook::Reject(const std::string& peer, const farm::TileKey& key,
 void TileBook::Block(const std::string& peer, const std::string& why) {
     WorkerBook* worker = Find(peer);
     if (!worker) return;
+    // No cancel: it cannot or will not do them. Whatever it answers for them is dropped, but
+    // brings its credit back, for other jobs.
+    for (int index : worker->inFlight) {
+        const Copy* copy = FindCopy(tiles_[size_t(index)], peer, -1);
+        if (copy) credit_.Owe(peer, farm::TileKey{renderId_, index, copy->attempt});
+    }
     VoidCopies(peer, *worker);
-    worker->cancelled.clear();
-    worker->credits = 0;
     worker->blocked = true;
     if (std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) == blockedPeers_.end()) {
         blockedPeers_.push_back(peer);
@@ -343,30 +337,23 @@ double TileBook::DefaultDeadlineSeconds(const Tile& tile) {
     return std::ldexp(base, std::min(tile.expiries, 30));
 }
 
-void TileBook::Deal() {
-    // Checks first: each holds a result in the coordinator's memory until it comes back.
-    DealChecks();
-    std::vector<std::string> skipped;  // nothing in the queue suits them this round
-    while (!pending_.empty()) {
-        const std::string peer = RichestWorker(skipped);
-        if (peer.empty()) return;
-        const int index = PickTile(peer);
-        if (index < 0) {
-            skipped.push_back(peer);
-            continue;
-        }
-        pending_.erase(std::find(pending_.begin(), pending_.end(), index));
-        DealCopy(index, peer, false);
-    }
-    // Only an empty queue gets here (a worker with credit and nothing to take returned
-    // above), so a backup never delays a tile that has not been dealt yet.
-    if (rules_.speculate) DealBackups(skipped);
+void TileBook::DealPending(const std::string& peer) {
+    const int index = PickTile(peer);
+    RAYFARM_CHECK(index >= 0);
+    pending_.erase(std::find(pending_.begin(), pending_.end(), index));
+    DealCopy(index, peer, false);
 }
 
-std::vector<Order> TileBook::TakeOrders() {
-    std::vector<Order> orders = std::move(orders_);
-    orders_.clear();
-    return orders;
+void TileBook::CancelAll(const std::string& why) {
+    for (int index = 0; index < tileCount(); ++index) {
+        Tile& tile = tiles_[size_t(index)];
+        const std::vector<Copy> copies = std::move(tile.copies);
+        tile.copies.clear();
+        for (const Copy& copy : copies) Cancel(index, copy, why);
+        tile.ownPending = false;  // its own render, if any, is stale (WantsOwnResult)
+    }
+    pending_.clear();
+    checks_.clear();
 }
 
 bool TileBook::Blocked(const std::string& peer) const {
@@ -374,14 +361,14 @@ bool TileBook::Blocked(const std::string& peer) const {
     return it != workers_.end() && it->second.blocked;
 }
 
+bool TileBook::Serves(const std::string& peer) const {
+    auto it = workers_.find(peer);
+    return it != workers_.end() && !it->second.blocked;
+}
+
 int TileBook::InFlight(const std::string& peer) const {
     auto it = workers_.find(peer);
     return it == workers_.end() ? 0 : int(it->second.inFlight.size());
-}
-
-int TileBook::Credits(const std::string& peer) const {
-    auto it = workers_.find(peer);
-    return it == workers_.end() ? 0 : it->second.credits;
 }
 
 int TileBook::UsableWorkers() const {
@@ -389,12 +376,11 @@ int TileBook::UsableWorkers() const {
                              [](const auto& entry) { return !entry.second.blocked; }));
 }
 
-int TileBook::ReadyWorkers() const {
-    return int(std::count_if(workers_.begin(), workers_.end(),
-                             [](const auto& entry) { return entry.second.maxCredits > 0; }));
+TileBook::Tile* TileBook::Find(const farm::TileKey& key) {
+    return const_cast<Tile*>(std::as_const(*this).Find(key));
 }
 
-TileBook::Tile* TileBook::Find(const farm::TileKey& key) {
+const TileBook::Tile* TileBook::Find(const farm::TileKey& key) const {
     if (key.renderId != renderId_ || key.tileIndex < 0 || key.tileIndex >= tileCount()) {
         return nullptr;
     }
@@ -408,26 +394,11 @@ TileBook::WorkerBook* TileBook::Find(const std::string& peer) {
 
 const TileBook::Copy* TileBook::FindCopy(const Tile& tile, const std::string& peer,
                                          int attempt) const {
+    // attempt -1: whatever copy `peer` holds (a worker holds at most one copy of a tile).
     for (const Copy& copy : tile.copies) {
-        if (copy.peer == peer && copy.attempt == attempt) return &copy;
+        if (copy.peer == peer && (copy.attempt == attempt || attempt < 0)) return &copy;
     }
     return nullptr;
-}
-
-std::string TileBook::RichestWorker(const std::vector<std::string>& skipped) const {
-    // The most credit: it has the most room, and a fast worker, returning credits sooner,
-    // comes up more often.
-    const WorkerBook* best = nullptr;
-    std::string bestPeer;
-    for (const auto& [peer, w] : workers_) {
-        if (w.blocked || w.credits <= 0) continue;
-        if (std::find(skipped.begin(), skipped.end(), peer) != skipped.end()) continue;
-        if (!best || w.credits > best->credits) {
-            best = &w;
-            bestPeer = peer;
-        }
-    }
-    return bestPeer;
 }
 
 int TileBook::PickTile(const std::string& peer) const {
@@ -472,27 +443,20 @@ int TileBook::OldestStraggler(const std::string& peer, double threshold) const {
     return oldest;
 }
 
-// Runs when the queue is empty, so a backup only ever takes credit no pending tile wants.
-void TileBook::DealBackups(std::vector<std::string>& skipped) {
-    double threshold = -1;  // computed on first need: most calls find no free credit
-    for (;;) {
-        const std::string peer = RichestWorker(skipped);
-        if (peer.empty()) return;
-        if (threshold < 0) threshold = BackupThresholdSeconds();
-        const int index = OldestStraggler(peer, threshold);
-        if (index < 0) {
-            skipped.push_back(peer);
-            continue;
-        }
-        const Copy& original = tiles_[size_t(index)].copies[0];
-        spdlog::info(
-            "farm: render {}: tile {} attempt {} out on worker {} for {:.1f} s (backup after "
-            "{:.1f} s): backup copy to worker {}",
-            farm::ShortRenderId(renderId_), index, original.attempt, NameOf(original.peer),
-            net::SecondsBetween(original.dealt, now_()), threshold, NameOf(peer));
-        ++counters_.backupCopies;
-        DealCopy(index, peer, true);
-    }
+int TileBook::BackupFor(const std::string& peer) {
+    if (!rules_.speculate) return -1;
+    return OldestStraggler(peer, BackupThresholdSeconds());
+}
+
+void TileBook::DealBackup(int index, const std::string& peer) {
+    const Copy& original = tiles_[size_t(index)].copies[0];
+    spdlog::info(
+        "farm: render {}: tile {} attempt {} out on worker {} for {:.1f} s (backup after "
+        "{:.1f} s): backup copy to worker {}",
+        farm::ShortRenderId(renderId_), index, original.attempt, NameOf(original.peer),
+        net::SecondsBetween(original.dealt, now_()), BackupThresholdSeconds(), NameOf(peer));
+    ++counters_.backupCopies;
+    DealCopy(index, peer, true);
 }
 
 void TileBook::DealCopy(int index, const std::string& peer, bool backup) {
@@ -501,16 +465,17 @@ void TileBook::DealCopy(int index, const std::string& peer, bool backup) {
     if (tile.stage == Stage::kPending) tile.stage = Stage::kOut;
     tile.attempts += 1;
     tile.copies.push_back({peer, tile.attempts, now_(), backup});
-    worker.credits -= 1;
+    credit_.Spend(peer);
     worker.inFlight.push_back(index);
+    ++copiesOut_;
     orders_.push_back({Order::Kind::kDeal, peer, farm::TileKey{renderId_, index, tile.attempts}});
 }
 
 void TileBook::Cancel(int index, const Copy& copy, const std::string& why) {
     WorkerBook* holder = Find(copy.peer);
     if (!holder) return;
-    std::erase(holder->inFlight, index);
-    holder->cancelled.push_back(farm::TileKey{renderId_, index, copy.attempt});
+    TakeOff(*holder, index);
+    credit_.Owe(copy.peer, farm::TileKey{renderId_, index, copy.attempt});
     spdlog::info("farm: render {}: worker {}: tile {} attempt {} cancelled: {}",
                  farm::ShortRenderId(renderId_), holder->name, index, copy.attempt, why);
     orders_.push_back(
@@ -560,7 +525,8 @@ void TileBook::DealChecks() {
     for (auto it = checks_.begin(); it != checks_.end();) {
         const int index = *it;
         const std::string claimant = tiles_[size_t(index)].claimedBy;
-        const std::string peer = RichestWorker({claimant});
+        const std::string peer =
+            credit_.Richest([&](const std::string& p) { return p != claimant && Serves(p); });
         if (!peer.empty()) {
             DealCopy(index, peer, false);
         } else if (!AnyUsableWorkerBut(claimant)) {

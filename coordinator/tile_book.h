@@ -10,16 +10,9 @@
 #include "common/farm/tile_key.h"
 #include "common/net/heartbeat.h"
 #include "common/util/status.h"
+#include "coordinator/credit_ledger.h"
 
 namespace rayfarm::coordinator {
-
-// Credit a worker may ask for in one Credit message; more is a broken or hostile peer and is
-// ignored. 4096 is far above any real machine's render threads times credits per thread.
-inline constexpr int kMaxCreditRequest = 4096;
-// The most jobs one worker may hold at once (credit plus tiles in flight), whatever it asks
-// for: 64 render threads at the default two credits each. A peer that claims thousands of
-// threads cannot take the whole queue, and a real machine past this cap is still kept busy.
-inline constexpr int kMaxWorkerCredits = 128;
 
 // The default deadline, when no tile timeout is given. A peer that takes tiles and never
 // answers (a hoarder: it heartbeats, so it is never declared dead) must lose them, or it stalls
@@ -77,49 +70,43 @@ enum class Verdict {
     kCompare,    // the check of a held result: compare the bytes and tell Checked()
 };
 
-// The farm's bookkeeping of one render, without sockets: which tile is pending, out (on which
-// workers, since when, as which attempt) or done; each worker's credit and failures. Time comes
-// from the injected `now`, so every rule (backups, deadlines) is testable tick by tick.
+// The farm's bookkeeping of one render (one job of the JobBoard), without sockets: which tile
+// is pending, out (on which workers, since when, as which attempt) or done; each worker's
+// failures and blocking for this render. The workers' credit is the board's (CreditLedger),
+// shared by every job; orders go to the board's one list. Time comes from the injected `now`,
+// so every rule (backups, deadlines) is testable tick by tick.
 //
-// Workers are named by the broker's handle for them (the ROUTER routing id today; a CURVE key
-// once workers authenticate). Every answer from a worker is first passed to Answer(), which
-// returns the credit the job took and fences answers for copies the book no longer holds.
+// Workers are named by the broker's handle for them (the ROUTER routing id). Every answer
+// from a worker first goes through JobBoard::Answer(), which asks Holds() here, returns the
+// credit the job took and fences answers for copies the book no longer holds.
 //
-// Where the coming work plugs in:
-// - Trust (per-worker credit caps, credit earned only by accepted work, hoarders losing their
-//   tiles): Credit() and Answer() are the only places credit moves, and the rules (deadline,
-//   backup threshold) are a struct a default can change.
-// - Many jobs sharing workers by priority: the pending queue and the tile states are one
-//   render's (`renderId`); PickTile() is the one place that chooses what a worker gets next.
+// The board chooses which worker and which job come next (job_board.h); the book chooses
+// which of its tiles: PickTile(), a check (DealChecks) or a backup (BackupFor).
 class TileBook {
 public:
     using Now = std::function<net::Clock::time_point()>;
 
-    TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules, Now now);
+    // `credit` and `orders` are the board's and outlive the book.
+    TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules, Now now,
+             CreditLedger& credit, std::vector<Order>& orders);
 
-    // --- workers ---
-    // A worker that said hello. `name` ("w3") is what log lines call it.
+    // --- workers (the board tells every job) ---
+    // A worker that said hello. `name` ("w3") is what log lines call it. A worker this render
+    // blocked stays blocked.
     void Join(const std::string& peer, const std::string& name);
     // The worker is gone (dead, left, said hello again): its copies are void; a tile with no
     // other copy in flight goes back to the front of the queue. Unknown peers are ignored.
     void Leave(const std::string& peer);
-    // "Send me `count` more jobs". False (and ignored) when `count` is negative or above
-    // kMaxCreditRequest. What it holds (credit plus jobs in flight) is capped at
-    // kMaxWorkerCredits; the excess is dropped.
-    bool Credit(const std::string& peer, int count);
 
     // --- answers ---
     // True when the book still waits for this copy from this peer; false means fenced: a late
-    // or foreign answer, to be dropped. Credit comes back only for a job the book dealt this
-    // peer and still owes it: a copy it holds, or one the book cancelled (its answer closes
-    // it). A fenced answer to anything else earns nothing, so replaying or inventing answers
-    // cannot buy jobs.
-    bool Answer(const std::string& peer, const farm::TileKey& key);
+    // or foreign answer, to be dropped.
+    bool Holds(const std::string& peer, const farm::TileKey& key) const;
     // The copy's result passed ResultCheck. A tile not to verify is done: its pixels go into
     // the image and the other copy (if any) is cancelled. A tile to verify is held (kHold):
     // a check copy goes to another worker (a backup copy already out on one is kept as the
     // check), or to the coordinator when no other worker is left; the check's own result is
-    // kCompare. Only for a copy Answer() said the book holds.
+    // kCompare. Only for a copy Holds().
     Verdict Accept(const std::string& peer, const farm::TileKey& key);
 
     // --- verification ---
@@ -141,17 +128,19 @@ public:
     int OwnRendersPending() const;  // kRenderHere orders not yet judged
     // The copy failed: counted against the tile and the worker. A worker with maxTileAttempts
     // failures is blocked (no more tiles). Errors when the tile has failed maxTileAttempts
-    // times: the render cannot finish. Only for a copy Answer() said the book holds.
+    // times: the render cannot finish. Only for a copy Holds().
     [[nodiscard]] Status Fail(const std::string& peer, const farm::TileKey& key,
                               const std::string& message);
 
     // The copy's result is forged or broken (ResultCheck said why): it is dropped, the worker
     // is blocked for the rest of the render and every copy it holds is void, each tile going
     // back to the queue unless its other copy still runs. Not a failure of the tile: the tile
-    // is fine, the peer is not. Only for a copy Answer() said the book holds.
+    // is fine, the peer is not. Only for a copy Holds().
     void Reject(const std::string& peer, const farm::TileKey& key, const std::string& reason);
     // The worker can do no work for this render (it cannot load the scene, by its own word):
-    // blocked, its copies void, as for Reject. Unknown peers are ignored.
+    // blocked, its copies void, as for Reject. Unknown peers are ignored. Blocked for this
+    // render only: other jobs' scenes may suit it. The credit of its void copies comes back
+    // with its answers to them, for other jobs.
     void Block(const std::string& peer, const std::string& why);
     // The tile is already in the image (a resumed render's journal had it): never dealt.
     // Only for a pending tile, before it was ever dealt.
@@ -166,24 +155,36 @@ public:
     // of the tile and of its worker, whose copy is cancelled; errors as Fail does), or else the
     // default deadline (kDefaultDeadlineMedianMultiple; never an error).
     [[nodiscard]] Status ExpireDeadlines();
-    // Deals pending tiles to workers with credit (most credit first; not back to the worker a
-    // tile just failed on while another can take it), then, when nothing is pending, backup
-    // copies of stragglers.
-    void Deal();
-
-    // What to send, in order; empties the list.
-    std::vector<Order> TakeOrders();
+    // --- dealing (JobBoard::Deal chooses worker and job, then calls these) ---
+    // Deals the check of each held result to the richest worker other than its claimant, or
+    // to the coordinator when no other is left. First of all: each holds a result in memory.
+    void DealChecks();
+    // The pending tile `peer` should take next (not back to the worker a tile just failed on
+    // while another can take it), or -1. Only for a peer this render serves.
+    int PickTile(const std::string& peer) const;
+    // Deals PickTile(peer), which must be a tile, to `peer`.
+    void DealPending(const std::string& peer);
+    // The tile that should get a backup copy on `peer`: the lone copy out on another worker
+    // for longest, past the backup threshold; -1 for none, and always without speculation.
+    int BackupFor(const std::string& peer);
+    void DealBackup(int tileIndex, const std::string& peer);
+    // Cancels every copy in flight (kCancel to its worker, whose answer returns the credit)
+    // and drops the coordinator's own renders: the render is given up and deals no more.
+    void CancelAll(const std::string& why);
 
     // --- state ---
+    uint64_t renderId() const { return renderId_; }
     bool Complete() const { return done_ == int(tiles_.size()); }
     int tilesDone() const { return done_; }
     int tileCount() const { return int(tiles_.size()); }
+    bool HasPending() const { return !pending_.empty(); }
     bool Knows(const std::string& peer) const { return workers_.count(peer) > 0; }
     bool Blocked(const std::string& peer) const;
+    // Joined and not blocked for this render: it may be dealt this render's tiles.
+    bool Serves(const std::string& peer) const;
     int InFlight(const std::string& peer) const;
-    int Credits(const std::string& peer) const;  // jobs it may be sent now
+    int InFlight() const { return copiesOut_; }  // copies out on every worker
     int UsableWorkers() const;                   // joined and not blocked
-    int ReadyWorkers() const;                    // joined and granted credit at least once
 
     struct Counters {
         int tilesRequeued = 0;  // tiles given back to the queue after a death or failure
@@ -226,26 +227,20 @@ private:
         std::string checker;      // the worker whose check disagreed, while the coordinator judges
         bool ownPending = false;  // the coordinator renders it (kRenderHere, not yet judged)
     };
+    // One worker, as this render sees it; its credit is the board's.
     struct WorkerBook {
         std::string name;
-        int credits = 0;
-        int maxCredits = 0;  // the most this worker has been granted at once
         int failures = 0;
         bool blocked = false;
         std::vector<int> inFlight;  // tile indices
-        // Copies the book cancelled whose answer (and so credit) is still owed; at most
-        // kMaxWorkerCredits, as every entry was once a job it held.
-        std::vector<farm::TileKey> cancelled;
     };
 
     Tile* Find(const farm::TileKey& key);
+    const Tile* Find(const farm::TileKey& key) const;
     WorkerBook* Find(const std::string& peer);
     const Copy* FindCopy(const Tile& tile, const std::string& peer, int attempt) const;
-    // The usable worker with the most credit, not in `skipped`.
-    std::string RichestWorker(const std::vector<std::string>& skipped) const;
-    // The pending tile `peer` should take next, or -1.
-    int PickTile(const std::string& peer) const;
-    void DealBackups(std::vector<std::string>& skipped);
+    // Takes tile `index` off `peer`'s copies in flight.
+    void TakeOff(WorkerBook& worker, int index);
     // The lone copy out on another worker than `peer` for longest, if past `threshold`; -1.
     int OldestStraggler(const std::string& peer, double threshold) const;
     double BackupThresholdSeconds();
@@ -269,9 +264,6 @@ private:
     // Takes every copy off `worker` and its tiles; a tile left with none is requeued.
     void VoidCopies(const std::string& peer, WorkerBook& worker);
     std::string NameOf(const std::string& peer) const;
-    // Deals the check of each held result to a worker other than its claimant, or to the
-    // coordinator when no other is left.
-    void DealChecks();
     bool AnyUsableWorkerBut(const std::string& peer) const;
     // A tile whose last copy in flight is gone: back to the queue, or, for a held result,
     // its check dealt again.
@@ -283,13 +275,15 @@ private:
     const uint64_t renderId_;
     const TileBookRules rules_;
     const Now now_;
+    CreditLedger& credit_;
+    std::vector<Order>& orders_;
     std::vector<Tile> tiles_;
     std::deque<int> pending_;
     int done_ = 0;
     std::map<std::string, WorkerBook> workers_;  // by peer
-    std::vector<Order> orders_;
-    std::vector<bool> verify_;  // by tile: gets a second opinion
-    std::deque<int> checks_;    // held results whose check is yet to be dealt
+    int copiesOut_ = 0;                          // the sum of the workers' inFlight
+    std::vector<bool> verify_;                   // by tile: gets a second opinion
+    std::deque<int> checks_;                     // held results whose check is yet to be dealt
     // Kept past a worker's Leave: a blocked worker stays blocked if it comes back under the
     // same peer, and a liar is named even after it left.
     std::map<std::string, std::string> names_;
