@@ -140,7 +140,7 @@ Status JobBoard::Fail(const std::string& peer, const farm::TileKey& key,
     Job* job = Find(key.renderId);
     RAYFARM_CHECK(job);
     Status status = job->book->Fail(peer, key, message);
-    if (!status.ok()) End(*job, JobState::kFailed, "the render failed");
+    if (!status.ok()) End(*job, JobState::kFailed, status.message());
     return status;
 }
 
@@ -150,7 +150,7 @@ Status JobBoard::ExpireDeadlines() {
         if (job.book->InFlight() == 0) continue;
         Status status = job.book->ExpireDeadlines();
         if (status.ok()) continue;
-        End(job, JobState::kFailed, "the render failed");
+        End(job, JobState::kFailed, status.message());
         if (first.ok()) first = status;
     }
     return first;
@@ -214,9 +214,8 @@ void JobBoard::Deal() {
     for (;;) {
         const std::string peer = credit_.Richest(notSkipped);
         if (peer.empty()) return;
-        Job* job = Turn(peer, [&](TileBook& book) {
-            return !book.HasPending() && book.BackupFor(peer) >= 0;
-        });
+        Job* job = Turn(
+            peer, [&](TileBook& book) { return !book.HasPending() && book.BackupFor(peer) >= 0; });
         if (!job) {
             skipped.push_back(peer);
             continue;

@@ -130,7 +130,7 @@ private:
     const Now now_;
     CreditLedger credit_;
     std::vector<Order> orders_;
-    std::map<uint64_t, Job> jobs_;  // by render id
+    std::map<uint64_t, Job> jobs_;              // by render id
     std::map<std::string, std::string> names_;  // the workers on the board, by peer
     uint64_t nextSequence_ = 0;
 };
