@@ -54,10 +54,8 @@ Status ResultCheck::Check(const render::TileResult& result, int tileIndex) const
                              std::to_string(result.rect.y0) + ", " +
                              std::to_string(result.rect.y1) + ") is not the tile's");
     }
-    size_t interior = 0, partials = 0;
-    for (int y = rect.y0; y < rect.y1; ++y) {
-        for (int x = rect.x0; x < rect.x1; ++x) interior += layout_.IsInterior(rect, x, y);
-    }
+    const size_t interior = size_t(layout_.InteriorOf(rect).pixels());
+    size_t partials = 0;
     layout_.ForEachBorderPartial(rect, [&](int, int, int) { ++partials; });
     if (result.interiorPixels.size() != interior || result.borderPartials.size() != partials) {
         return Status::Error(std::to_string(result.interiorPixels.size()) + " pixels and " +

@@ -1,5 +1,6 @@
 #include "common/render/assembler.h"
 
+#include <algorithm>
 #include <string>
 
 #include "common/render/reconstruction.h"
@@ -34,10 +35,8 @@ Status Assembler::CheckShape(const TileResult& result) const {
         return Status::Error("tile " + std::to_string(result.tileIndex) +
                              " has the wrong rectangle");
     }
-    size_t interior = 0, partials = 0;
-    for (int y = rect.y0; y < rect.y1; ++y) {
-        for (int x = rect.x0; x < rect.x1; ++x) interior += layout_.IsInterior(rect, x, y);
-    }
+    const size_t interior = size_t(layout_.InteriorOf(rect).pixels());
+    size_t partials = 0;
     layout_.ForEachBorderPartial(rect, [&](int, int, int) { ++partials; });
     if (result.interiorPixels.size() != interior || result.borderPartials.size() != partials) {
         return Status::Error("tile " + std::to_string(result.tileIndex) + " carries " +
@@ -54,13 +53,14 @@ Status Assembler::Add(const TileResult& result, bool* accepted) {
     if (done_[size_t(result.tileIndex)]) return Status::Ok();
 
     const TileRect rect = layout_.Tile(result.tileIndex);
-    size_t next = 0;
-    for (int y = rect.y0; y < rect.y1; ++y) {
-        for (int x = rect.x0; x < rect.x1; ++x) {
-            if (layout_.IsInterior(rect, x, y)) image_.at(x, y) = result.interiorPixels[next++];
-        }
+    // Row by row: the interior is a rectangle (FrameLayout::InteriorOf), and the coordinator
+    // of a big farm adds tens of thousands of tiles a second.
+    const TileRect inner = layout_.InteriorOf(rect);
+    const Color* from = result.interiorPixels.data();
+    for (int y = inner.y0; y < inner.y1; ++y, from += inner.width()) {
+        std::copy(from, from + inner.width(), &image_.at(inner.x0, y));
     }
-    next = 0;
+    size_t next = 0;
     layout_.ForEachBorderPartial(rect, [&](int px, int py, int k) {
         const int32_t slot = bandSlot_[size_t(py) * layout_.width() + px];
         RAYFARM_CHECK(slot >= 0);  // the layout names band pixels only

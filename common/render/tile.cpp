@@ -43,4 +43,16 @@ bool FrameLayout::IsInterior(const TileRect& tile, int px, int py) const {
     return !(left || right || top || bottom);
 }
 
+TileRect FrameLayout::InteriorOf(const TileRect& tile) const {
+    if (extent_ == 0) return tile;
+    TileRect inner = tile;
+    if (tile.x0 > 0) ++inner.x0;
+    if (tile.x1 < width_) --inner.x1;
+    if (tile.y0 > 0) ++inner.y0;
+    if (tile.y1 < height_) --inner.y1;
+    if (inner.x0 >= inner.x1 || inner.y0 >= inner.y1)
+        return TileRect{tile.x0, tile.y0, tile.x0, tile.y0};
+    return inner;
+}
+
 }  // namespace rayfarm::render

@@ -56,6 +56,9 @@ public:
     TileRect Tile(int index) const;  // tiles in row-major order
     int TileIndexOf(int px, int py) const;
     bool IsInterior(const TileRect& tile, int px, int py) const;
+    // The tile's interior pixels, which always form a rectangle: the tile less its one-pixel
+    // edge on each side that faces a neighbour tile (empty when nothing is left).
+    TileRect InteriorOf(const TileRect& tile) const;
     bool IsBand(int px, int py) const { return !IsInterior(Tile(TileIndexOf(px, py)), px, py); }
 
     // Calls visit(px, py, k) for every partial sum that `tile` contributes to band pixels: for
@@ -86,11 +89,17 @@ void FrameLayout::ForEachBorderPartial(const TileRect& tile, const Visit& visit)
     if (extent_ == 0) return;  // nothing reaches across a tile edge
     const int x0 = std::max(0, tile.x0 - 1), x1 = std::min(width_, tile.x1 + 1);
     const int y0 = std::max(0, tile.y0 - 1), y1 = std::min(height_, tile.y1 + 1);
+    // The tile's interior pixels contribute no partials: a row through the interior jumps
+    // over it (the coordinator walks every tile of a farm through here, tens of thousands a
+    // second). Pixels just outside the tile face it, so they are band pixels of their own tile.
+    const TileRect inner = InteriorOf(tile);
     for (int py = y0; py < y1; ++py) {
+        const bool rowCrossesInterior = py >= inner.y0 && py < inner.y1 && inner.x0 < inner.x1;
         for (int px = x0; px < x1; ++px) {
-            const bool inside = px >= tile.x0 && px < tile.x1 && py >= tile.y0 && py < tile.y1;
-            // Pixels just outside the tile face it, so they are band pixels of their own tile.
-            if (inside && IsInterior(tile, px, py)) continue;
+            if (rowCrossesInterior && px == inner.x0) {
+                px = inner.x1 - 1;
+                continue;
+            }
             for (int k = 0; k < kNeighbourhood; ++k) {
                 const int qx = px + NeighbourDx(k), qy = py + NeighbourDy(k);
                 if (qx >= tile.x0 && qx < tile.x1 && qy >= tile.y0 && qy < tile.y1) {

@@ -67,6 +67,30 @@ TEST(FrameLayout, BandPixelsAreTheEdgesThatFaceANeighbourTile) {
 // The assembler's contract: over all tiles, every band pixel gets exactly one partial for
 // each of its source pixels inside the image, from the tile that holds the source pixel, and
 // each tile names them row-major by band pixel, then in kNeighbourhood order.
+// The assembler copies interiors row by row from InteriorOf: it must hold exactly the pixels
+// IsInterior names, for any frame, tile size and filter.
+TEST(FrameLayout, InteriorOfIsTheRectangleOfTheInteriorPixels) {
+    for (FilterKind kind : {FilterKind::kGaussian, FilterKind::kBox}) {
+        const Filter filter(kind, 4, 0.5f);
+        for (auto [w, h, tile] :
+             {std::tuple{37, 23, 8}, {32, 32, 32}, {9, 5, 1}, {10, 7, 2}, {33, 17, 3}, {1, 1, 4}}) {
+            const FrameLayout layout(w, h, tile, filter);
+            for (int t = 0; t < layout.tileCount(); ++t) {
+                const TileRect rect = layout.Tile(t);
+                const TileRect inner = layout.InteriorOf(rect);
+                for (int y = rect.y0; y < rect.y1; ++y) {
+                    for (int x = rect.x0; x < rect.x1; ++x) {
+                        const bool inside =
+                            x >= inner.x0 && x < inner.x1 && y >= inner.y0 && y < inner.y1;
+                        ASSERT_EQ(inside, layout.IsInterior(rect, x, y))
+                            << w << "x" << h << " tile " << tile << " pixel " << x << "," << y;
+                    }
+                }
+            }
+        }
+    }
+}
+
 TEST(FrameLayout, BorderPartialsCoverEveryBandPixelsSourcesOnceInOrder) {
     const Filter filter(FilterKind::kGaussian, 3, 0.5f);
     const FrameLayout layout(11, 9, 4, filter);
