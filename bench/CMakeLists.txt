@@ -30,3 +30,10 @@ endif()
 add_executable(rayfarm-bench-store store_bench.cpp)
 target_link_libraries(rayfarm-bench-store PRIVATE rayfarm::service benchmark::benchmark
                       rayfarm::warnings)
+
+# The coordinator's ceiling (bench/NOTES.md): a replaying peer answers every job at once, so
+# the coordinator alone sets the pace; tile results a second and peak memory for a frame.
+add_executable(rayfarm-bench-coordinator coordinator_ceiling.cpp)
+target_link_libraries(rayfarm-bench-coordinator PRIVATE rayfarm::coordinator rayfarm::farm
+                      rayfarm::render cppzmq CLI11::CLI11 rayfarm::warnings)
+set_source_files_properties(coordinator_ceiling.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
