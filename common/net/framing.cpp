@@ -67,11 +67,19 @@ const char* BodyName(const proto::Envelope& envelope) {
     return "empty";
 }
 
-bool Send(zmq::socket_t& dealer, const proto::Envelope& envelope, WireCounters* counters) {
-    zmq::message_t frame = Encode(envelope);
+namespace {
+
+// Sends `frame` (after `peer`'s routing frame, on a ROUTER) without blocking and counts it.
+// False when ZeroMQ would block or fails; the message is dropped.
+bool SendFrame(zmq::socket_t& socket, const std::string* peer, zmq::message_t frame,
+               WireCounters* counters) {
     const size_t size = frame.size();
     try {
-        if (!dealer.send(frame, zmq::send_flags::dontwait)) return false;
+        if (peer != nullptr && !socket.send(zmq::buffer(*peer),
+                                            zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
+            return false;
+        }
+        if (!socket.send(frame, zmq::send_flags::dontwait)) return false;
     } catch (const zmq::error_t&) {
         return false;
     }
@@ -82,23 +90,15 @@ bool Send(zmq::socket_t& dealer, const proto::Envelope& envelope, WireCounters* 
     return true;
 }
 
+}  // namespace
+
+bool Send(zmq::socket_t& dealer, const proto::Envelope& envelope, WireCounters* counters) {
+    return SendFrame(dealer, nullptr, Encode(envelope), counters);
+}
+
 bool SendTo(zmq::socket_t& router, const std::string& peer, const proto::Envelope& envelope,
             WireCounters* counters) {
-    zmq::message_t frame = Encode(envelope);
-    const size_t size = frame.size();
-    try {
-        if (!router.send(zmq::buffer(peer), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
-            return false;
-        }
-        if (!router.send(frame, zmq::send_flags::dontwait)) return false;
-    } catch (const zmq::error_t&) {
-        return false;
-    }
-    if (counters) {
-        counters->sent += size;
-        ++counters->messagesSent;
-    }
-    return true;
+    return SendFrame(router, &peer, Encode(envelope), counters);
 }
 
 namespace {
