@@ -59,6 +59,12 @@ struct RenderFlags {
 constexpr const char* kKnownExtensions[] = {".png", ".jpg", ".jpeg", ".tif", ".tiff",
                                             ".exr", ".hdr", ".bmp",  ".ppm", ".tga"};
 
+// Says why on stderr, as every verb does, and returns `exitCode`.
+int Fail(const Status& status, int exitCode) {
+    std::fprintf(stderr, "rayfarm: error: %s\n", status.message().c_str());
+    return exitCode;
+}
+
 // Checks before rendering that the output can be written and encoded, so a long render is
 // never lost to a typo in its file name, a read-only folder or a missing image module.
 Status CheckOutputPath(const std::string& path) {
@@ -84,8 +90,7 @@ int CheckItFits(const RenderFlags& flags, const render::RenderSettings& settings
     if (!available) return 0;  // not Linux, or no /proc: nothing to compare with
     const std::string refusal = MemoryRefusal(EstimateRenderMemory(settings, threads), *available);
     if (refusal.empty()) return 0;
-    std::fprintf(stderr, "rayfarm: error: %s\n", refusal.c_str());
-    return kExitUsage;
+    return Fail(Status::Error(refusal), kExitUsage);
 }
 
 // Objects and no light render black (or ambient only): worth a line, not a refusal, since a
@@ -213,10 +218,9 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
     Expected<coordinator::FarmOutput> out =
         coordinator::RenderOnFarm(read->bundle, settings, options);
     if (!out) {
-        std::fprintf(stderr, "rayfarm: error: %s\n", out.status().message().c_str());
         // The shell's convention for a command ended by a signal: 128 + its number.
         const int signal = coordinator::StopSignals::Received();
-        return signal != 0 ? kExitSignalBase + signal : kExitFarm;
+        return Fail(out.status(), signal != 0 ? kExitSignalBase + signal : kExitFarm);
     }
     image = std::move(out->image);
     report.rays = out->rays;
@@ -231,18 +235,52 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
     return 0;
 }
 
+// The checks of the command line that CLI11 cannot make alone, before anything is read:
+// the first problem, or ok.
+Status CheckFlags(const RenderFlags& flags, bool onFarm) {
+    if (Status s = CheckOutputPath(flags.output); !s.ok()) return s;
+    if (!flags.listen.empty()) {
+        if (Status s = CheckListenEndpoint(flags.listen); !s.ok()) return s;
+    }
+    if ((flags.resume || !flags.journal.empty() || flags.verify > 0) && !onFarm) {
+        return Status::Error(
+            "--resume, --journal and --verify are for farm renders (--workers or --listen)");
+    }
+    if (!flags.preview.empty() && !onFarm) {
+        // A render in this process has no tiles arriving to show; refused rather than ignored.
+        return Status::Error(
+            "--preview is for farm renders (--workers or --listen); a render in this process "
+            "writes only its output");
+    }
+    return Status::Ok();
+}
+
+// Writes the image with the scene, the settings and this build in its metadata.
+Status WriteOutput(const RenderFlags& flags, const render::RenderSettings& settings,
+                   const image::Image& image) {
+    image::WriteOptions write;
+    write.transfer = flags.transfer == "linear" ? image::Transfer::kLinear : image::Transfer::kSrgb;
+    write.metadata["rayfarm:scene"] = flags.scene;
+    write.metadata["rayfarm:settings"] = settings.Describe();
+    write.metadata["Software"] =
+        std::string("rayfarm ") + RAYFARM_VERSION + " (" + RAYFARM_GIT_REV + ")";
+    return image::WriteImage(flags.output, image, write);
+}
+
+// The closing summary on stdout (unless --quiet) and as JSON in --stats.
+Status WriteSummary(const RenderFlags& flags, const RenderReport& report) {
+    if (!flags.quiet) std::fputs(FormatSummary(report).c_str(), stdout);
+    if (flags.stats.empty()) return Status::Ok();
+    std::ofstream json(flags.stats);
+    json << ToJson(report).dump(2) << "\n";
+    if (!json) return Status::Error(flags.stats + ": cannot write stats");
+    return Status::Ok();
+}
+
 int RunRender(const RenderFlags& flags) {
     util::Stopwatch setupClock;
-    if (Status s = CheckOutputPath(flags.output); !s.ok()) {
-        std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
-        return kExitUsage;
-    }
-    if (!flags.listen.empty()) {
-        if (Status s = CheckListenEndpoint(flags.listen); !s.ok()) {
-            std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
-            return kExitUsage;
-        }
-    }
+    const bool onFarm = flags.workers.has_value() || !flags.listen.empty();
+    if (Status s = CheckFlags(flags, onFarm); !s.ok()) return Fail(s, kExitUsage);
     scene::SceneFormat format = scene::FormatFromPath(flags.scene);
     if (!flags.format.empty()) format = *scene::ParseFormatName(flags.format);
 
@@ -251,62 +289,26 @@ int RunRender(const RenderFlags& flags) {
     RenderReport report;
     report.scene = flags.scene;
     report.output = flags.output;
-    const bool onFarm = flags.workers.has_value() || !flags.listen.empty();
     const std::string journalPath =
         flags.journal.empty() ? coordinator::DefaultJournalPath(flags.output) : flags.journal;
-    if ((flags.resume || !flags.journal.empty() || flags.verify > 0) && !onFarm) {
-        std::fprintf(stderr,
-                     "rayfarm: error: --resume, --journal and --verify are for farm "
-                     "renders (--workers or --listen)\n");
-        return kExitUsage;
-    }
-    if (!flags.preview.empty() && !onFarm) {
-        // A render in this process has no tiles arriving to show; refused rather than ignored.
-        std::fprintf(stderr,
-                     "rayfarm: error: --preview is for farm renders (--workers or "
-                     "--listen); a render in this process writes only its output\n");
-        return kExitUsage;
-    }
     const int rendered =
         onFarm ? RenderOnTheFarm(flags, format, setupClock, journalPath, settings, image, report)
                : RenderHere(flags, format, setupClock, settings, image, report);
     if (rendered != 0) return rendered;
     report.settings = settings;
 
-    image::WriteOptions write;
-    write.transfer = flags.transfer == "linear" ? image::Transfer::kLinear : image::Transfer::kSrgb;
-    write.metadata["rayfarm:scene"] = flags.scene;
-    write.metadata["rayfarm:settings"] = settings.Describe();
-    write.metadata["Software"] =
-        std::string("rayfarm ") + RAYFARM_VERSION + " (" + RAYFARM_GIT_REV + ")";
-    if (Status s = image::WriteImage(flags.output, image, write); !s.ok()) {
-        std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
-        return kExitWrite;
-    }
+    if (Status s = WriteOutput(flags, settings, image); !s.ok()) return Fail(s, kExitWrite);
     if (onFarm) {
         // The image holds every tile now: nothing is left to resume.
         std::error_code ignored;
         std::filesystem::remove(journalPath, ignored);
     }
-    if (!flags.quiet) std::fputs(FormatSummary(report).c_str(), stdout);
-    if (!flags.stats.empty()) {
-        std::ofstream json(flags.stats);
-        json << ToJson(report).dump(2) << "\n";
-        if (!json) {
-            std::fprintf(stderr, "rayfarm: error: %s: cannot write stats\n", flags.stats.c_str());
-            return kExitWrite;
-        }
-    }
+    if (Status s = WriteSummary(flags, report); !s.ok()) return Fail(s, kExitWrite);
     return 0;
 }
 
-}  // namespace
-
-void RegisterRenderCommand(CLI::App& app, int& exitCode) {
-    auto flags = std::make_shared<RenderFlags>();
-    CLI::App* cmd = app.add_subcommand(
-        "render",
-        "Render a scene (SDL or NFF, or a bundle of one made by rayfarm bundle) to an image");
+// What to render, how, and what to write: the flags of every render.
+void AddRenderFlags(CLI::App* cmd, RenderFlags* flags) {
     cmd->add_option("scene", flags->scene,
                     "scene file (.sdl or .nff), or a scene bundle (.rfb: rayfarm bundle)")
         ->required()
@@ -326,6 +328,10 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::IsMember({"sdl", "nff"}));
     cmd->add_option("--stats", flags->stats, "write the closing summary as JSON to this file");
     cmd->add_flag("-q,--quiet", flags->quiet, "no progress and no summary");
+}
+
+// The flags of a farm render (--workers or --listen), and the hidden test hooks.
+void AddFarmFlags(CLI::App* cmd, RenderFlags* flags) {
     cmd->add_option("--workers", flags->workers,
                     "render on a farm of this many local rayfarm-worker processes")
         ->check(CLI::Range(0, 256));
@@ -370,6 +376,17 @@ void RegisterRenderCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--test-worker-delay-ms", flags->testWorkerDelayMs)->group("");
     cmd->add_option("--test-memory-available-mb", flags->testMemoryAvailableMb)->group("");
+}
+
+}  // namespace
+
+void RegisterRenderCommand(CLI::App& app, int& exitCode) {
+    auto flags = std::make_shared<RenderFlags>();
+    CLI::App* cmd = app.add_subcommand(
+        "render",
+        "Render a scene (SDL or NFF, or a bundle of one made by rayfarm bundle) to an image");
+    AddRenderFlags(cmd, flags.get());
+    AddFarmFlags(cmd, flags.get());
     cmd->callback([flags, &exitCode] { exitCode = RunRender(*flags); });
 }
 
