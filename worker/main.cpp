@@ -50,28 +50,30 @@ std::string CheckCurveFlags(const std::string& endpoint, const std::string& keyF
     return "";
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line: the worker's options, its log level and its CURVE flags.
+struct CommandLine {
     rayfarm::worker::WorkerOptions options;
-    options.threads = int(std::max(1u, std::thread::hardware_concurrency()));
     std::string logLevel = "info";
-    std::string keyFile, coordinatorKeyFile;
+    std::string keyFile;
+    std::string coordinatorKeyFile;
     bool insecure = false;
+};
 
-    CLI::App app{"rayfarm-worker: renders tiles for a rayfarm coordinator"};
+void AddFlags(CLI::App& app, CommandLine& line) {
+    rayfarm::worker::WorkerOptions& options = line.options;
     app.add_option("--connect", options.connect,
                    "coordinator endpoint, e.g. tcp://render-host:5555")
         ->required();
     app.add_option("--threads", options.threads, "render threads (default: all cores)")
         ->check(CLI::Range(1, 1024));
-    app.add_option("--key", keyFile, "this worker's CURVE secret key (rayfarm keygen -o NAME)");
-    app.add_option("--coordinator-key", coordinatorKeyFile,
+    app.add_option("--key", line.keyFile,
+                   "this worker's CURVE secret key (rayfarm keygen -o NAME)");
+    app.add_option("--coordinator-key", line.coordinatorKeyFile,
                    "the coordinator's public key (coordinator.pub): talk to no other");
-    app.add_flag("--insecure", insecure,
+    app.add_flag("--insecure", line.insecure,
                  "allow a tcp:// coordinator without keys (no encryption, no authentication)");
     app.add_flag("--once", options.once, "exit after one render instead of waiting for more");
-    app.add_option("--log-level", logLevel, "trace, debug, info, warn or error")
+    app.add_option("--log-level", line.logLevel, "trace, debug, info, warn or error")
         ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
     app.add_option("--cache", options.bundleCacheSize, "scene bundles kept across renders")
         ->check(CLI::Range(1, 1000));
@@ -98,6 +100,43 @@ int main(int argc, char** argv) {
     app.add_option("--test-math-variant", options.mathVariant)->group("");
     app.add_option("--test-tile-delay-ms", options.tileDelayMs)->group("");
     app.add_flag("--test-fail-every-tile", options.failEveryTile)->group("");
+}
+
+// Reads the keys the CURVE flags name into options.curve; the first problem with the flags
+// or the key files, or ok.
+rayfarm::Status SetUpCurve(CommandLine& line) {
+    if (const std::string problem = CheckCurveFlags(line.options.connect, line.keyFile,
+                                                    line.coordinatorKeyFile, line.insecure);
+        !problem.empty()) {
+        return rayfarm::Status::Error(problem);
+    }
+    if (line.keyFile.empty()) {
+        if (line.options.connect.rfind("ipc://", 0) != 0) {
+            spdlog::warn(
+                "worker: --insecure: the connection to {} is neither encrypted nor "
+                "authenticated",
+                line.options.connect);
+        }
+        return rayfarm::Status::Ok();
+    }
+    rayfarm::Expected<rayfarm::net::CurveKeyPair> own =
+        rayfarm::net::ReadSecretKeyFile(line.keyFile);
+    rayfarm::Expected<rayfarm::net::CurveKey> coordinator =
+        rayfarm::net::ReadPublicKeyFile(line.coordinatorKeyFile);
+    for (const rayfarm::Status& status : {own.status(), coordinator.status()}) {
+        if (!status.ok()) return status;
+    }
+    line.options.curve = rayfarm::worker::WorkerCurve{*own, *coordinator};
+    return rayfarm::Status::Ok();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CommandLine line;
+    line.options.threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    CLI::App app{"rayfarm-worker: renders tiles for a rayfarm coordinator"};
+    AddFlags(app, line);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -105,33 +144,14 @@ int main(int argc, char** argv) {
         return code == 0 ? 0 : rayfarm::worker::kExitUsage;
     }
 
-    rayfarm::util::InitLogging(logLevel.c_str());
-    if (const std::string problem =
-            CheckCurveFlags(options.connect, keyFile, coordinatorKeyFile, insecure);
-        !problem.empty()) {
-        std::fprintf(stderr, "rayfarm-worker: error: %s\n", problem.c_str());
+    rayfarm::util::InitLogging(line.logLevel.c_str());
+    if (const rayfarm::Status curve = SetUpCurve(line); !curve.ok()) {
+        std::fprintf(stderr, "rayfarm-worker: error: %s\n", curve.message().c_str());
         return rayfarm::worker::kExitUsage;
-    }
-    if (!keyFile.empty()) {
-        rayfarm::Expected<rayfarm::net::CurveKeyPair> own =
-            rayfarm::net::ReadSecretKeyFile(keyFile);
-        rayfarm::Expected<rayfarm::net::CurveKey> coordinator =
-            rayfarm::net::ReadPublicKeyFile(coordinatorKeyFile);
-        for (const rayfarm::Status& status : {own.status(), coordinator.status()}) {
-            if (status.ok()) continue;
-            std::fprintf(stderr, "rayfarm-worker: error: %s\n", status.message().c_str());
-            return rayfarm::worker::kExitUsage;
-        }
-        options.curve = rayfarm::worker::WorkerCurve{*own, *coordinator};
-    } else if (options.connect.rfind("ipc://", 0) != 0) {
-        spdlog::warn(
-            "worker: --insecure: the connection to {} is neither encrypted nor "
-            "authenticated",
-            options.connect);
     }
     InstallSignalHandlers();
     try {
-        return rayfarm::worker::RunWorker(options);
+        return rayfarm::worker::RunWorker(line.options);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "rayfarm-worker: %s\n", e.what());
         return 1;
