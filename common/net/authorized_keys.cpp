@@ -81,50 +81,67 @@ Status AuthorizedKeys::Refresh() {
     for (fs::directory_iterator it(directory_, error); !error && it != fs::directory_iterator();
          it.increment(error)) {
         const fs::directory_entry& entry = *it;
-        const std::string fileName = entry.path().filename().string();
-        if (fileName.empty() || fileName[0] == '.') continue;  // hidden (and Kubernetes' ..data)
-        if (fileName.size() <= kPublicKeySuffix.size() || !fileName.ends_with(kPublicKeySuffix)) {
-            continue;
-        }
+        const std::optional<std::string> name = KeyName(entry.path().filename().string());
+        if (!name) continue;
         if (++considered > kMaxKeyFiles) {
-            if (!warnedTooManyFiles_) {
-                spdlog::warn(
-                    "authorized workers: {} holds more than {} .pub files; the rest "
-                    "are ignored",
-                    directory_, kMaxKeyFiles);
-                warnedTooManyFiles_ = true;
-            }
+            WarnTooManyFiles();
             break;
         }
-        const std::string name = fileName.substr(0, fileName.size() - kPublicKeySuffix.size());
         const std::string path = entry.path().string();
         struct stat info {};
         // stat, not lstat: a Kubernetes Secret volume holds its files behind symbolic links.
         if (::stat(path.c_str(), &info) != 0) continue;  // gone since the listing
         const FileIdentity identity{info.st_dev, info.st_ino, info.st_size,
                                     Nanoseconds(info.st_mtim), Nanoseconds(info.st_ctim)};
-        seen.insert(name);
-        auto known = files_.find(name);
-        if (known != files_.end() && known->second.identity == identity) continue;
-        changed = true;
-        KeyFile file{identity, std::nullopt};
-        if (!IsUsableName(name)) {
-            spdlog::warn(
-                "authorized workers: {} is ignored: a key's name is 1 to {} letters, "
-                "digits or . _ - @ +",
-                path, kMaxNameLength);
-        } else if (Expected<CurveKey> key = ReadPublicKeyFile(path); !key) {
-            spdlog::warn("authorized workers: ignored: {}", key.status().message());
-        } else {
-            file.key = *key;
-        }
-        files_[name] = std::move(file);
+        seen.insert(*name);
+        changed = ReadIfChanged(*name, path, identity) || changed;
     }
     if (error) {
         return Status::Error("cannot list the allow-list directory " + directory_ + ": " +
                              error.message());
     }
     if (considered <= kMaxKeyFiles) warnedTooManyFiles_ = false;
+    changed = ForgetRemoved(seen) || changed;
+    if (changed) RebuildIndex();
+    return Status::Ok();
+}
+
+std::optional<std::string> AuthorizedKeys::KeyName(const std::string& fileName) {
+    if (fileName.empty() || fileName[0] == '.') return std::nullopt;  // hidden (and ..data)
+    if (fileName.size() <= kPublicKeySuffix.size() || !fileName.ends_with(kPublicKeySuffix)) {
+        return std::nullopt;
+    }
+    return fileName.substr(0, fileName.size() - kPublicKeySuffix.size());
+}
+
+void AuthorizedKeys::WarnTooManyFiles() {
+    if (warnedTooManyFiles_) return;
+    spdlog::warn("authorized workers: {} holds more than {} .pub files; the rest are ignored",
+                 directory_, kMaxKeyFiles);
+    warnedTooManyFiles_ = true;
+}
+
+bool AuthorizedKeys::ReadIfChanged(const std::string& name, const std::string& path,
+                                   const FileIdentity& identity) {
+    auto known = files_.find(name);
+    if (known != files_.end() && known->second.identity == identity) return false;
+    KeyFile file{identity, std::nullopt};
+    if (!IsUsableName(name)) {
+        spdlog::warn(
+            "authorized workers: {} is ignored: a key's name is 1 to {} letters, "
+            "digits or . _ - @ +",
+            path, kMaxNameLength);
+    } else if (Expected<CurveKey> key = ReadPublicKeyFile(path); !key) {
+        spdlog::warn("authorized workers: ignored: {}", key.status().message());
+    } else {
+        file.key = *key;
+    }
+    files_[name] = std::move(file);
+    return true;
+}
+
+bool AuthorizedKeys::ForgetRemoved(const std::set<std::string>& seen) {
+    bool changed = false;
     for (auto it = files_.begin(); it != files_.end();) {
         if (seen.count(it->first) != 0) {
             ++it;
@@ -137,8 +154,7 @@ Status AuthorizedKeys::Refresh() {
         it = files_.erase(it);
         changed = true;
     }
-    if (changed) RebuildIndex();
-    return Status::Ok();
+    return changed;
 }
 
 void AuthorizedKeys::RebuildIndex() {

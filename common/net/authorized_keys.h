@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <unordered_map>
 
@@ -69,6 +70,16 @@ private:
     void RefreshOrForgetAll();
     // Lists the directory and re-reads what changed; error when it cannot be listed.
     Status Refresh();
+    // The NAME a directory entry would give its key: nullopt for hidden files and files
+    // that are not NAME.pub.
+    static std::optional<std::string> KeyName(const std::string& fileName);
+    void WarnTooManyFiles();  // once, until the directory holds few enough again
+    // Reads the key file `path` again when its identity changed since the last reading; true
+    // when it did.
+    bool ReadIfChanged(const std::string& name, const std::string& path,
+                       const FileIdentity& identity);
+    // Drops the files no longer listed (their keys are revoked); true when any was.
+    bool ForgetRemoved(const std::set<std::string>& seen);
     void RebuildIndex();
 
     std::string directory_;
