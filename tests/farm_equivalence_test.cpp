@@ -11,30 +11,13 @@
 namespace rayfarm::farmtest {
 namespace {
 
-class FarmEquivalenceTest : public ::testing::Test {
-protected:
-    static void SetUpTestSuite() {
-        world_ = new render::World(LoadWorld(ScenePath()));
-        Expected<farm::SceneBundle> bundle =
-            farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
-        ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-        bundle_ = new farm::SceneBundle(std::move(*bundle));
-    }
-    static void TearDownTestSuite() {
-        delete world_;
-        delete bundle_;
-    }
-    static render::World* world_;
-    static farm::SceneBundle* bundle_;
-};
-render::World* FarmEquivalenceTest::world_ = nullptr;
-farm::SceneBundle* FarmEquivalenceTest::bundle_ = nullptr;
+class FarmEquivalenceTest : public ::testing::Test {};
 
 TEST_F(FarmEquivalenceTest, BundleHoldsSceneAndTexture) {
-    ASSERT_EQ(bundle_->files.size(), 2u);
-    EXPECT_EQ(bundle_->files.count(bundle_->mainFile), 1u);
+    ASSERT_EQ(TestBundle().files.size(), 2u);
+    EXPECT_EQ(TestBundle().files.count(TestBundle().mainFile), 1u);
     bool texture = false;
-    for (const auto& [name, bytes] : bundle_->files) {
+    for (const auto& [name, bytes] : TestBundle().files) {
         texture = texture || name.ends_with("checker.png");
     }
     EXPECT_TRUE(texture);
@@ -43,7 +26,7 @@ TEST_F(FarmEquivalenceTest, BundleHoldsSceneAndTexture) {
 TEST_F(FarmEquivalenceTest, SameBytesForEveryTileSizeAndWorkerCount) {
     for (int tileSize : {8, 16, 32, 61}) {
         const render::RenderSettings settings = SmallSettings(tileSize);
-        const render::RenderOutput local = render::RenderLocal(*world_, settings, 2);
+        const render::RenderOutput local = render::RenderLocal(TestWorld(), settings, 2);
         for (int workers : {1, 2, 3}) {
             SCOPED_TRACE("tile " + std::to_string(tileSize) + ", " + std::to_string(workers) +
                          " workers");
@@ -55,7 +38,7 @@ TEST_F(FarmEquivalenceTest, SameBytesForEveryTileSizeAndWorkerCount) {
             // otherwise win all of a slow worker's tiles (backups are tested on their own).
             options.speculate = false;
             Expected<coordinator::FarmOutput> farm =
-                coordinator::RenderOnFarm(*bundle_, settings, options);
+                coordinator::RenderOnFarm(TestBundle(), settings, options);
             ASSERT_TRUE(farm.ok()) << farm.status().message();
             EXPECT_TRUE(SameBytes(farm->image, local.image));
             EXPECT_EQ(farm->rays.total(), local.rays.total());
@@ -79,12 +62,12 @@ TEST_F(FarmEquivalenceTest, SameBytesWithThreadsPerWorkerAndOtherFilter) {
         render::RenderSettings settings = SmallSettings(16);
         settings.samplesPerAxis = 4;
         settings.filter = filter;
-        const render::RenderOutput local = render::RenderLocal(*world_, settings, 1);
+        const render::RenderOutput local = render::RenderLocal(TestWorld(), settings, 1);
         coordinator::FarmOptions options = TestOptions();
         options.localWorkers = 2;
         options.threadsPerWorker = 3;
         Expected<coordinator::FarmOutput> farm =
-            coordinator::RenderOnFarm(*bundle_, settings, options);
+            coordinator::RenderOnFarm(TestBundle(), settings, options);
         ASSERT_TRUE(farm.ok()) << farm.status().message();
         EXPECT_TRUE(SameBytes(farm->image, local.image));
     }
@@ -100,7 +83,8 @@ TEST_F(FarmEquivalenceTest, BytesPerPixelWithinBudget) {
     settings.maxDepth = 3;
     coordinator::FarmOptions options = TestOptions();
     options.localWorkers = 2;
-    Expected<coordinator::FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, settings, options);
+    Expected<coordinator::FarmOutput> farm =
+        coordinator::RenderOnFarm(TestBundle(), settings, options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     std::printf(
         "bytes per pixel at 4x4 samples, 32-px tiles, 256x192: %.2f (received %llu, "

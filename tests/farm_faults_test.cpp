@@ -12,7 +12,6 @@
 
 #include "common/farm/protocol.h"
 #include "common/net/framing.h"
-#include "common/render/local_renderer.h"
 #include "common/util/stopwatch.h"
 #include "coordinator/farm.h"
 #include "tests/farm_test_util.h"
@@ -28,27 +27,8 @@ using farm::SceneBundle;
 
 class FarmFaultsTest : public ::testing::Test {
 protected:
-    static void SetUpTestSuite() {
-        world_ = new render::World(LoadWorld(ScenePath()));
-        Expected<SceneBundle> bundle = farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
-        ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-        bundle_ = new SceneBundle(std::move(*bundle));
-        local_ = new image::Image(render::RenderLocal(*world_, SmallSettings(8), 2).image);
-    }
-    static void TearDownTestSuite() {
-        delete world_;
-        delete bundle_;
-        delete local_;
-    }
-
-    static render::World* world_;
-    static SceneBundle* bundle_;
-    static image::Image* local_;
     TempDir dir_;
 };
-render::World* FarmFaultsTest::world_ = nullptr;
-SceneBundle* FarmFaultsTest::bundle_ = nullptr;
-image::Image* FarmFaultsTest::local_ = nullptr;
 
 // 108 tiles of 8 px at 30 ms each: a render of a second or two, long enough to hurt it.
 constexpr const char* kSlow = "--test-tile-delay-ms=30";
@@ -66,10 +46,10 @@ TEST_F(FarmFaultsTest, KillMinus9MidRenderGivesSameBytes) {
             killed = true;
         }
     };
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     ASSERT_TRUE(killed);
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     const WorkerStats* dead = FindWorker(*farm, victim->pid());
     ASSERT_NE(dead, nullptr);
     EXPECT_EQ(dead->state, "dead");
@@ -94,10 +74,10 @@ TEST_F(FarmFaultsTest, SigtermedWorkerGivesTilesBackAndExitsCleanly) {
         }
     };
     util::Stopwatch clock;
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     EXPECT_LT(clock.Seconds(), 20.0);
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     const WorkerStats* left = FindWorker(*farm, leaving->pid());
     ASSERT_NE(left, nullptr);
     EXPECT_EQ(left->state, "left");
@@ -122,11 +102,11 @@ TEST_F(FarmFaultsTest, WorkerJoiningMidRenderGetsTiles) {
             doneWhenJoined = p.tilesDone;
         }
     };
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     ASSERT_TRUE(late);
     EXPECT_LT(doneWhenJoined, farm->tiles);
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     const WorkerStats* joined = FindWorker(*farm, late->pid());
     ASSERT_NE(joined, nullptr);
     EXPECT_GT(joined->tiles, 0);
@@ -145,13 +125,15 @@ TEST_F(FarmFaultsTest, SameSceneTwiceShipsTheBundleOnce) {
     auto worker = StartWorker(endpoint);
     FarmOptions options = TestOptions();
     options.listen = endpoint;
-    Expected<FarmOutput> first = coordinator::RenderOnFarm(*bundle_, SmallSettings(16), options);
+    Expected<FarmOutput> first =
+        coordinator::RenderOnFarm(TestBundle(), SmallSettings(16), options);
     ASSERT_TRUE(first.ok()) << first.status().message();
     EXPECT_EQ(first->bundlesSent, 1);
-    Expected<FarmOutput> second = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> second =
+        coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(second.ok()) << second.status().message();
     EXPECT_EQ(second->bundlesSent, 0);  // the worker kept it by hash
-    EXPECT_TRUE(SameBytes(second->image, *local_));
+    EXPECT_TRUE(SameBytes(second->image, LocalImage()));
     ASSERT_EQ(second->workers.size(), 1u);
     EXPECT_EQ(second->workers[0].pid, worker->pid());
 }
@@ -165,10 +147,10 @@ TEST_F(FarmFaultsTest, WorkerOfAnotherMathVariantIsWarnedAboutNamingBoth) {
     FarmOptions options = TestOptions();
     options.listen = endpoint;
     options.waitForWorkers = 2;  // both have joined, and been checked, before any tile
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     EXPECT_EQ(farm->workers.size(), 2u);
-    EXPECT_TRUE(SameBytes(farm->image, *local_));  // the same machine, whatever it claims
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));  // the same machine, whatever it claims
     ASSERT_EQ(farm->warnings.size(), 1u);
     const std::string& warning = farm->warnings[0];
     EXPECT_NE(warning.find(other + " math code"), std::string::npos) << warning;
@@ -182,7 +164,7 @@ TEST_F(FarmFaultsTest, OtherProtocolVersionIsRefusedNamingBothVersions) {
     FarmOptions options = TestOptions();
     options.listen = endpoint;
     options.workerTimeoutSeconds = 1.5;
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_FALSE(farm.ok());
     const std::string& message = farm.status().message();
     EXPECT_NE(message.find("protocol version 99"), std::string::npos) << message;
@@ -221,7 +203,7 @@ TEST_F(FarmFaultsTest, NoWorkerWithinTheTimeoutFailsCleanly) {
     options.listen = dir_.Endpoint("nobody.ipc");
     options.workerTimeoutSeconds = 0.5;
     util::Stopwatch clock;
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_FALSE(farm.ok());
     EXPECT_LT(clock.Seconds(), 5.0);
     EXPECT_NE(farm.status().message().find("no rayfarm-worker joined within 0.5 s"),
@@ -233,7 +215,7 @@ TEST_F(FarmFaultsTest, LocalWorkersThatCannotStartFailFast) {
     FarmOptions options = TestOptions();
     options.localWorkers = 2;
     options.workerBinary = "/nonexistent/rayfarm-worker";
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_FALSE(farm.ok());
     EXPECT_NE(farm.status().message().find("/nonexistent/rayfarm-worker"), std::string::npos);
 
@@ -242,7 +224,7 @@ TEST_F(FarmFaultsTest, LocalWorkersThatCannotStartFailFast) {
     options.localWorkerArgs = {"--no-such-flag"};
     options.workerTimeoutSeconds = 60;
     util::Stopwatch clock;
-    farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_FALSE(farm.ok());
     EXPECT_LT(clock.Seconds(), 10.0);
     EXPECT_NE(farm.status().message().find("exited with status 2"), std::string::npos)
@@ -258,9 +240,9 @@ TEST_F(FarmFaultsTest, FailingWorkerIsBannedAndItsTilesRetriedElsewhere) {
     FarmOptions options = TestOptions();
     options.listen = endpoint;
     options.waitForWorkers = 2;  // the broken one surely gets tiles
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     const WorkerStats* banned = FindWorker(*farm, broken->pid());
     ASSERT_NE(banned, nullptr);
     EXPECT_EQ(banned->state, "banned");
@@ -299,9 +281,9 @@ TEST_F(FarmFaultsTest, MalformedMessagesAreAnsweredNotFatal) {
             if (in.status.ok() && in.envelope.has_protocol_error()) ++answers;
         }
     };
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     EXPECT_EQ(answers, 2);
 }
 

@@ -7,7 +7,6 @@
 #include <memory>
 #include <thread>
 
-#include "common/render/local_renderer.h"
 #include "common/util/stopwatch.h"
 #include "coordinator/farm.h"
 #include "tests/farm_test_util.h"
@@ -25,18 +24,6 @@ constexpr const char* kHang = "--test-tile-delay-ms=3600000";
 
 class FarmStragglersTest : public ::testing::Test {
 protected:
-    static void SetUpTestSuite() {
-        render::World world = LoadWorld(ScenePath());
-        Expected<SceneBundle> bundle = farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
-        ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-        bundle_ = new SceneBundle(std::move(*bundle));
-        local_ = new image::Image(render::RenderLocal(world, SmallSettings(8), 2).image);
-    }
-    static void TearDownTestSuite() {
-        delete bundle_;
-        delete local_;
-    }
-
     // Waits (a little) for a line in a worker's log: the worker handles the coordinator's last
     // messages after the render has returned.
     static bool LogSays(const std::string& path, const std::string& text) {
@@ -56,12 +43,8 @@ protected:
         return count;
     }
 
-    static SceneBundle* bundle_;
-    static image::Image* local_;
     TempDir dir_;
 };
-SceneBundle* FarmStragglersTest::bundle_ = nullptr;
-image::Image* FarmStragglersTest::local_ = nullptr;
 
 TEST_F(FarmStragglersTest, BackupCopiesFinishTheTilesOfAHungWorker) {
     const std::string endpoint = dir_.Endpoint("farm.ipc");
@@ -73,10 +56,10 @@ TEST_F(FarmStragglersTest, BackupCopiesFinishTheTilesOfAHungWorker) {
     options.waitForWorkers = 2;  // the hung worker surely holds tiles
     options.speculateAfterSeconds = 0.5;
     util::Stopwatch clock;
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     EXPECT_LT(clock.Seconds(), 15.0);
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     const WorkerStats* straggler = FindWorker(*farm, hung->pid());
     ASSERT_NE(straggler, nullptr);
     EXPECT_EQ(straggler->tiles, 0);
@@ -108,11 +91,11 @@ TEST_F(FarmStragglersTest, TileDeadlineRequeuesTilesOfALiveWorker) {
     options.creditsPerWorker = 1;
     options.tileTimeoutSeconds = 2.0;
     util::Stopwatch clock;
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     EXPECT_LT(clock.Seconds(), 15.0);
     EXPECT_GE(clock.Seconds(), options.tileTimeoutSeconds);
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     EXPECT_EQ(farm->backupCopies, 0);
     EXPECT_GE(farm->tilesTimedOut, 1);
     EXPECT_EQ(farm->tileFailures, farm->tilesTimedOut);  // a timeout counts as a failure
@@ -134,7 +117,7 @@ TEST_F(FarmStragglersTest, TileThatNeverFinishesFailsTheRenderAtItsDeadline) {
     options.maxTileAttempts = 2;
     options.creditsPerWorker = 1;  // one tile at a time: it fails twice before the ban
     util::Stopwatch clock;
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_FALSE(farm.ok());
     EXPECT_LT(clock.Seconds(), 10.0);
     EXPECT_NE(farm.status().message().find("0.3 s tile deadline"), std::string::npos)
@@ -149,9 +132,9 @@ TEST_F(FarmStragglersTest, NoBackupsOnAHealthyFarm) {
     // The median rule is what is tested here; the 2 s floor is raised because on a machine
     // loaded far beyond its cores a queued tile of a healthy worker can pass 2 s of age.
     options.speculateAfterSeconds = 10;
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     EXPECT_EQ(farm->backupCopies, 0);
     EXPECT_EQ(farm->tilesTimedOut, 0);
 }

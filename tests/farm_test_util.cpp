@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include "common/net/curve_key_files.h"
+#include "common/render/local_renderer.h"
 #include "common/scene/file_source.h"
 #include "common/scene/load_world.h"
 #include "common/util/check.h"
@@ -47,6 +49,30 @@ render::RenderSettings SmallSettings(int tileSize) {
     return s;
 }
 
+// Each is built once, on first use, and never destroyed, so no test depends on the order
+// of destruction at exit.
+const render::World& TestWorld() {
+    static const render::World* world = new render::World(LoadWorld(ScenePath()));
+    return *world;
+}
+
+const farm::SceneBundle& TestBundle() {
+    static const farm::SceneBundle* bundle = [] {
+        Expected<farm::SceneBundle> read =
+            farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
+        if (!read.ok()) std::fprintf(stderr, "%s\n", read.status().message().c_str());
+        RAYFARM_CHECK(read.ok());
+        return new farm::SceneBundle(std::move(*read));
+    }();
+    return *bundle;
+}
+
+const image::Image& LocalImage() {
+    static const image::Image* image =
+        new image::Image(render::RenderLocal(TestWorld(), SmallSettings(8), 2).image);
+    return *image;
+}
+
 coordinator::FarmOptions TestOptions() {
     coordinator::FarmOptions o;
     o.workerBinary = WorkerBinary();
@@ -71,6 +97,21 @@ TempDir::TempDir() {
 TempDir::~TempDir() {
     std::error_code ignored;
     std::filesystem::remove_all(path_, ignored);
+}
+
+KeyFolder::KeyFolder() {
+    std::filesystem::create_directory(AllowList());
+    Expected<net::WrittenKeyPair> coordinator = net::WriteNewKeyPair(Path("coordinator"));
+    if (!coordinator.ok()) std::fprintf(stderr, "%s\n", coordinator.status().message().c_str());
+    RAYFARM_CHECK(coordinator.ok());
+    coordinatorKey_ = coordinator->publicKey;
+}
+
+void KeyFolder::MakeWorkerKey(const std::string& name, bool allowed) const {
+    Expected<net::WrittenKeyPair> written = net::WriteNewKeyPair(Path(name));
+    if (!written.ok()) std::fprintf(stderr, "%s\n", written.status().message().c_str());
+    RAYFARM_CHECK(written.ok());
+    if (allowed) std::filesystem::copy_file(Path(name + ".pub"), AllowList() + "/" + name + ".pub");
 }
 
 ChildProcess::ChildProcess(const std::string& binary, const std::vector<std::string>& args,

@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "common/farm/bundle.h"
 #include "common/image/image.h"
+#include "common/net/curve_key.h"
 #include "common/render/settings.h"
 #include "common/render/world.h"
 #include "coordinator/farm.h"
@@ -23,6 +25,13 @@ render::World LoadWorld(const std::string& path);
 
 // Small, fast settings for the scene (96x72, 2x2 samples).
 render::RenderSettings SmallSettings(int tileSize);
+
+// The scene at ScenePath(), read on first use and kept until the test program ends: its
+// World, its bundle (what a farm ships), and its single-process image at SmallSettings(8) on
+// 2 threads, which every farm render of those settings must equal byte for byte.
+const render::World& TestWorld();
+const farm::SceneBundle& TestBundle();
+const image::Image& LocalImage();
 
 // Farm options for tests: short heartbeats and timeouts, no progress bar, the built worker.
 coordinator::FarmOptions TestOptions();
@@ -40,6 +49,23 @@ public:
 
 private:
     std::string path_;
+};
+
+// A private folder of CURVE keys for a farm test: coordinator.key and coordinator.pub, the
+// allow-list folder "authorized", and the workers' key pairs beside them. A key that cannot
+// be written stops the test program.
+class KeyFolder {
+public:
+    KeyFolder();  // writes the coordinator's pair and makes the allow-list folder
+    std::string Path(const std::string& name) const { return dir_.path() + "/" + name; }
+    std::string AllowList() const { return Path("authorized"); }
+    const net::CurveKey& coordinatorKey() const { return *coordinatorKey_; }
+    // Writes NAME.key and NAME.pub; `allowed` copies NAME.pub into the allow-list too.
+    void MakeWorkerKey(const std::string& name, bool allowed) const;
+
+private:
+    TempDir dir_;
+    std::optional<net::CurveKey> coordinatorKey_;
 };
 
 // A rayfarm-worker (or any program) started by a test. The destructor kills it with

@@ -24,7 +24,6 @@
 #include "common/net/curve_key_files.h"
 #include "common/net/curve_sockets.h"
 #include "common/net/framing.h"
-#include "common/render/local_renderer.h"
 #include "common/render/tile_renderer.h"
 #include "common/util/log.h"
 #include "coordinator/farm.h"
@@ -118,33 +117,10 @@ private:
 
 class CurveRevocationTest : public ::testing::Test {
 protected:
-    static void SetUpTestSuite() {
-        world_ = new render::World(LoadWorld(ScenePath()));
-        Expected<farm::SceneBundle> bundle =
-            farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
-        ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-        bundle_ = new farm::SceneBundle(std::move(*bundle));
-        local_ = new image::Image(render::RenderLocal(*world_, SmallSettings(8), 2).image);
-    }
-    static void TearDownTestSuite() {
-        delete world_;
-        delete bundle_;
-        delete local_;
-    }
-
     void SetUp() override {
-        fs::create_directory(AllowList());
-        Expected<net::WrittenKeyPair> coordinator = net::WriteNewKeyPair(Path("coordinator"));
-        ASSERT_TRUE(coordinator.ok()) << coordinator.status().message();
-        coordinatorKey_ = coordinator->publicKey;
-        for (const char* name : {"bob", "carol"}) {
-            ASSERT_TRUE(net::WriteNewKeyPair(Path(name)).ok());
-            fs::copy_file(Path(std::string(name) + ".pub"), AllowList() + "/" + name + ".pub");
-        }
+        keys_.MakeWorkerKey("bob", true);
+        keys_.MakeWorkerKey("carol", true);
     }
-
-    std::string Path(const std::string& name) const { return dir_.path() + "/" + name; }
-    std::string AllowList() const { return Path("authorized"); }
 
     // bob, a real worker, and carol, the honest peer, on a CURVE farm; carol's key is removed
     // from the allow-list once she has delivered a tile, and `afterRemoval` runs then.
@@ -160,20 +136,21 @@ protected:
                                     const std::function<void()>& afterRemoval) {
         FarmOptions options = TestOptions();
         options.listen = "tcp://127.0.0.1:*";
-        options.keyFile = Path("coordinator.key");
-        options.authorizedWorkersDir = AllowList();
+        options.keyFile = keys_.Path("coordinator.key");
+        options.authorizedWorkersDir = keys_.AllowList();
         options.allowListCheckSeconds = allowListCheckSeconds;
         options.waitForWorkers = 2;
-        Expected<net::CurveKeyPair> carolKeys = net::ReadSecretKeyFile(Path("carol.key"));
+        Expected<net::CurveKeyPair> carolKeys = net::ReadSecretKeyFile(keys_.Path("carol.key"));
         EXPECT_TRUE(carolKeys.ok());
         std::unique_ptr<HonestPeer> carol;
         std::vector<std::unique_ptr<ChildProcess>> workers;
         Revocation r;
         options.onListening = [&](const std::string& endpoint) {
             workers.push_back(StartWorker(
-                endpoint, {"--key", Path("bob.key"), "--coordinator-key", Path("coordinator.pub"),
-                           "--once", "--test-tile-delay-ms=10"}));
-            carol = std::make_unique<HonestPeer>(endpoint, *carolKeys, *coordinatorKey_, *world_);
+                endpoint, {"--key", keys_.Path("bob.key"), "--coordinator-key",
+                           keys_.Path("coordinator.pub"), "--once", "--test-tile-delay-ms=10"}));
+            carol = std::make_unique<HonestPeer>(endpoint, *carolKeys, keys_.coordinatorKey(),
+                                                 TestWorld());
         };
         bool removed = false;
         options.onProgress = [&](const coordinator::FarmProgress& p) {
@@ -186,7 +163,7 @@ protected:
             }
             if (!removed && carolTiles >= 1) {
                 removed = true;
-                fs::remove(AllowList() + "/carol.pub");
+                fs::remove(keys_.AllowList() + "/carol.pub");
                 r.removedAt = Clock::now();
                 afterRemoval();
             } else if (removed && !carolConnected && !r.goneAt) {
@@ -194,7 +171,7 @@ protected:
             }
         };
         CapturedLog log;
-        r.out = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+        r.out = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
         r.log = log.text();
         if (carol) {
             r.carolJobs = carol->jobs();
@@ -207,7 +184,7 @@ protected:
 
     static void ExpectCarolRevokedAndTheImageUnchanged(const Revocation& r) {
         ASSERT_TRUE(r.out.ok()) << r.out.status().message();
-        EXPECT_TRUE(SameBytes(r.out->image, *local_));
+        EXPECT_TRUE(SameBytes(r.out->image, LocalImage()));
         ASSERT_TRUE(r.goneAt.has_value()) << "carol was never revoked";
         EXPECT_GE(r.carolJobs, 1);
         EXPECT_EQ(r.carolJobsLate, 0) << "the revoked peer still got jobs";
@@ -225,15 +202,8 @@ protected:
         EXPECT_NE(r.log.find("revoked worker carol/w"), std::string::npos) << r.log;
     }
 
-    static render::World* world_;
-    static farm::SceneBundle* bundle_;
-    static image::Image* local_;
-    TempDir dir_;
-    std::optional<net::CurveKey> coordinatorKey_;  // set by SetUp
+    KeyFolder keys_;
 };
-render::World* CurveRevocationTest::world_ = nullptr;
-farm::SceneBundle* CurveRevocationTest::bundle_ = nullptr;
-image::Image* CurveRevocationTest::local_ = nullptr;
 
 TEST_F(CurveRevocationTest, SighupRevokesAConnectedWorkerAndTheRenderFinishesWithoutIt) {
     // No periodic re-read within the render: only the signal can revoke carol.

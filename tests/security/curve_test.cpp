@@ -23,7 +23,6 @@
 #include "common/net/curve_key_files.h"
 #include "common/net/curve_sockets.h"
 #include "common/net/framing.h"
-#include "common/render/local_renderer.h"
 #include "coordinator/farm.h"
 #include "tests/farm_test_util.h"
 #include "tests/security/captured_log.h"
@@ -90,35 +89,10 @@ private:
 
 class SecurityCurveTest : public ::testing::Test {
 protected:
-    static void SetUpTestSuite() {
-        world_ = new render::World(LoadWorld(ScenePath()));
-        Expected<SceneBundle> bundle = farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
-        ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-        bundle_ = new SceneBundle(std::move(*bundle));
-        local_ = new image::Image(render::RenderLocal(*world_, SmallSettings(8), 2).image);
-    }
-    static void TearDownTestSuite() {
-        delete world_;
-        delete bundle_;
-        delete local_;
-    }
-
-    void SetUp() override {
-        fs::create_directory(AllowList());
-        ASSERT_TRUE(net::WriteNewKeyPair(Path("coordinator")).ok());
-    }
-
-    std::string Path(const std::string& name) const { return dir_.path() + "/" + name; }
-    std::string AllowList() const { return Path("authorized"); }
-
-    // Makes NAME.key and NAME.pub; `allowed` copies NAME.pub into the allow-list.
-    void MakeWorkerKey(const std::string& name, bool allowed) {
-        ASSERT_TRUE(net::WriteNewKeyPair(Path(name)).ok());
-        if (allowed) fs::copy_file(Path(name + ".pub"), AllowList() + "/" + name + ".pub");
-    }
     std::vector<std::string> WorkerKeyFlags(const std::string& name,
                                             const std::string& coordinator = "coordinator") {
-        return {"--key", Path(name + ".key"), "--coordinator-key", Path(coordinator + ".pub")};
+        return {"--key", keys_.Path(name + ".key"), "--coordinator-key",
+                keys_.Path(coordinator + ".pub")};
     }
 
     // A coordinator with CURVE on 127.0.0.1 that starts one remote-style worker with `flags`
@@ -131,27 +105,21 @@ protected:
         options.workerTimeoutSeconds = timeoutSeconds;
         flags.push_back("--once");
         options.onListening = [&](const std::string& endpoint) {
-            workers_.push_back(StartWorker(endpoint, flags, "info", Path("worker.log")));
+            workers_.push_back(StartWorker(endpoint, flags, "info", keys_.Path("worker.log")));
         };
-        return coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+        return coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     }
     FarmOptions CurveOptions() const {
         FarmOptions options = TestOptions();
         options.listen = "tcp://127.0.0.1:*";
-        options.keyFile = Path("coordinator.key");
-        options.authorizedWorkersDir = AllowList();
+        options.keyFile = keys_.Path("coordinator.key");
+        options.authorizedWorkersDir = keys_.AllowList();
         return options;
     }
 
-    static render::World* world_;
-    static SceneBundle* bundle_;
-    static image::Image* local_;
-    TempDir dir_;
+    KeyFolder keys_;
     std::vector<std::unique_ptr<ChildProcess>> workers_;  // killed at the end of each test
 };
-render::World* SecurityCurveTest::world_ = nullptr;
-SceneBundle* SecurityCurveTest::bundle_ = nullptr;
-image::Image* SecurityCurveTest::local_ = nullptr;
 
 // A render that never got a tile from its only worker: failed for want of a worker, 0 done.
 void ExpectNoJobDone(const Expected<FarmOutput>& out) {
@@ -162,28 +130,29 @@ void ExpectNoJobDone(const Expected<FarmOutput>& out) {
 }
 
 TEST_F(SecurityCurveTest, AllowedWorkerRendersTheSingleProcessBytesKnownByItsKey) {
-    MakeWorkerKey("alice", true);
+    keys_.MakeWorkerKey("alice", true);
     Expected<FarmOutput> out = RenderWith(WorkerKeyFlags("alice"));
     ASSERT_TRUE(out.ok()) << out.status().message();
-    EXPECT_TRUE(SameBytes(out->image, *local_));
+    EXPECT_TRUE(SameBytes(out->image, LocalImage()));
     ASSERT_EQ(out->workers.size(), 1u);
     EXPECT_EQ(out->workers[0].id, "alice/w1");
 }
 
 TEST_F(SecurityCurveTest, LocalWorkersNeedNoUserKeyBesideCurveRemoteOnes) {
-    MakeWorkerKey("alice", true);
+    keys_.MakeWorkerKey("alice", true);
     FarmOptions options = CurveOptions();
     options.localWorkers = 1;
     options.waitForWorkers = 2;
     Expected<FarmOutput> out = RenderWith(WorkerKeyFlags("alice"), 10, options);
     ASSERT_TRUE(out.ok()) << out.status().message();
-    EXPECT_TRUE(SameBytes(out->image, *local_));
+    EXPECT_TRUE(SameBytes(out->image, LocalImage()));
     std::vector<std::string> names;
     for (const coordinator::WorkerStats& w : out->workers) names.push_back(w.id.substr(0, 6));
     EXPECT_NE(std::find(names.begin(), names.end(), "local/"), names.end());
     EXPECT_NE(std::find(names.begin(), names.end(), "alice/"), names.end());
     // The throw-away key went no further than the coordinator's private folder.
-    EXPECT_EQ(std::distance(fs::directory_iterator(AllowList()), fs::directory_iterator()), 1);
+    EXPECT_EQ(std::distance(fs::directory_iterator(keys_.AllowList()), fs::directory_iterator()),
+              1);
 }
 
 TEST_F(SecurityCurveTest, WorkerWithoutKeyGetsNoJob) {
@@ -191,13 +160,13 @@ TEST_F(SecurityCurveTest, WorkerWithoutKeyGetsNoJob) {
 }
 
 TEST_F(SecurityCurveTest, WorkerWithWrongCoordinatorKeyGetsNoJob) {
-    MakeWorkerKey("alice", true);
-    MakeWorkerKey("impostor", false);  // alice is told the impostor is her coordinator
+    keys_.MakeWorkerKey("alice", true);
+    keys_.MakeWorkerKey("impostor", false);  // alice is told the impostor is her coordinator
     ExpectNoJobDone(RenderWith(WorkerKeyFlags("alice", "impostor"), 2));
 }
 
 TEST_F(SecurityCurveTest, WorkerNotOnTheAllowListGetsNoJobAndIsNamedRefused) {
-    MakeWorkerKey("mallory", false);
+    keys_.MakeWorkerKey("mallory", false);
     Expected<FarmOutput> out = RenderWith(WorkerKeyFlags("mallory"), 2);
     ExpectNoJobDone(out);
     EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"), std::string::npos)
@@ -205,7 +174,7 @@ TEST_F(SecurityCurveTest, WorkerNotOnTheAllowListGetsNoJobAndIsNamedRefused) {
 }
 
 TEST_F(SecurityCurveTest, RevokedKeyIsRefusedOnItsNextConnection) {
-    MakeWorkerKey("alice", true);
+    keys_.MakeWorkerKey("alice", true);
     FarmOptions options = CurveOptions();
     std::vector<std::string> flags = WorkerKeyFlags("alice");
     flags.push_back("--test-tile-delay-ms=30");  // 108 tiles: seconds, time to revoke mid-way
@@ -214,7 +183,7 @@ TEST_F(SecurityCurveTest, RevokedKeyIsRefusedOnItsNextConnection) {
     options.onProgress = [&](const coordinator::FarmProgress& p) {
         if (revoked || p.tilesDone < 1 || workers_.empty()) return;
         revoked = true;
-        fs::remove(AllowList() + "/alice.pub");
+        fs::remove(keys_.AllowList() + "/alice.pub");
         workers_[0]->Signal(SIGKILL);
         workers_[0]->Wait(5);
         workers_.push_back(StartWorker(endpoint, flags, "info"));
@@ -224,7 +193,7 @@ TEST_F(SecurityCurveTest, RevokedKeyIsRefusedOnItsNextConnection) {
         workers_.push_back(StartWorker(endpoint, flags, "info"));
     };
     options.workerTimeoutSeconds = 2;
-    Expected<FarmOutput> out = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> out = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(revoked);
     ASSERT_FALSE(out.ok()) << "the revoked worker finished the render";
     EXPECT_NE(out.status().message().find("refused by the CURVE authenticator"), std::string::npos)
@@ -232,31 +201,31 @@ TEST_F(SecurityCurveTest, RevokedKeyIsRefusedOnItsNextConnection) {
 }
 
 TEST_F(SecurityCurveTest, PeersWithoutTheRightKeysGetNoMessageWhileAnAllowedWorkerRenders) {
-    MakeWorkerKey("alice", true);
-    MakeWorkerKey("bob", true);  // allowed, but told the impostor is the coordinator
-    MakeWorkerKey("impostor", false);
-    MakeWorkerKey("stranger", false);
-    const net::CurveKeyPair bob = *net::ReadSecretKeyFile(Path("bob.key"));
-    const net::CurveKeyPair stranger = *net::ReadSecretKeyFile(Path("stranger.key"));
-    const net::CurveKey coordinator = *net::ReadPublicKeyFile(Path("coordinator.pub"));
-    const net::CurveKey impostor = *net::ReadPublicKeyFile(Path("impostor.pub"));
+    keys_.MakeWorkerKey("alice", true);
+    keys_.MakeWorkerKey("bob", true);  // allowed, but told the impostor is the coordinator
+    keys_.MakeWorkerKey("impostor", false);
+    keys_.MakeWorkerKey("stranger", false);
+    const net::CurveKeyPair bob = *net::ReadSecretKeyFile(keys_.Path("bob.key"));
+    const net::CurveKeyPair stranger = *net::ReadSecretKeyFile(keys_.Path("stranger.key"));
+    const net::CurveKey coordinator = *net::ReadPublicKeyFile(keys_.Path("coordinator.pub"));
+    const net::CurveKey impostor = *net::ReadPublicKeyFile(keys_.Path("impostor.pub"));
     FarmOptions options = CurveOptions();
     std::vector<std::string> flags = WorkerKeyFlags("alice");
     flags.push_back("--once");
     flags.push_back("--test-tile-delay-ms=10");  // long enough for every probe to try again
     std::vector<std::unique_ptr<Probe>> probes;
     options.onListening = [&](const std::string& endpoint) {
-        const std::string hash = farm::BundleHash(*bundle_);
+        const std::string hash = farm::BundleHash(TestBundle());
         probes.push_back(std::make_unique<Probe>(endpoint, hash, std::nullopt, std::nullopt));
         probes.push_back(std::make_unique<Probe>(endpoint, hash, stranger, coordinator));
         probes.push_back(std::make_unique<Probe>(endpoint, hash, bob, impostor));
         workers_.push_back(StartWorker(endpoint, flags, "info"));
     };
     CapturedLog log;
-    Expected<FarmOutput> out = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> out = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     const std::string logText = log.text();
     ASSERT_TRUE(out.ok()) << out.status().message();
-    EXPECT_TRUE(SameBytes(out->image, *local_));
+    EXPECT_TRUE(SameBytes(out->image, LocalImage()));
     ASSERT_EQ(out->workers.size(), 1u);
     EXPECT_EQ(out->workers[0].id, "alice/w1");
     ASSERT_EQ(probes.size(), 3u);
@@ -273,7 +242,7 @@ TEST_F(SecurityCurveTest, PeersWithoutTheRightKeysGetNoMessageWhileAnAllowedWork
 TEST_F(SecurityCurveTest, ListenOnTcpWithoutKeyFailsAndSaysHowToMakeKeys) {
     FarmOptions options = TestOptions();
     options.listen = "tcp://127.0.0.1:*";
-    Expected<FarmOutput> out = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> out = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_FALSE(out.ok());
     EXPECT_NE(out.status().message().find("without --key"), std::string::npos);
     EXPECT_NE(out.status().message().find("rayfarm keygen -o coordinator"), std::string::npos)
@@ -286,17 +255,18 @@ TEST_F(SecurityCurveTest, InsecureListenStillRendersTheSameBytes) {
     options.insecure = true;
     Expected<FarmOutput> out = RenderWith({"--insecure"}, 10, options);
     ASSERT_TRUE(out.ok()) << out.status().message();
-    EXPECT_TRUE(SameBytes(out->image, *local_));
+    EXPECT_TRUE(SameBytes(out->image, LocalImage()));
     EXPECT_EQ(out->workers[0].id, "w1");
 }
 
 TEST_F(SecurityCurveTest, WorkerRefusesTcpWithoutKeysOrInsecure) {
     ChildProcess worker(WorkerBinary(), {"--connect", "tcp://127.0.0.1:1", "--once"},
-                        Path("refused.log"));
+                        keys_.Path("refused.log"));
     std::optional<int> status = worker.Wait(10);
     ASSERT_TRUE(status.has_value());
     EXPECT_EQ(WEXITSTATUS(*status), worker::kExitUsage);
-    EXPECT_NE(ReadFile(Path("refused.log")).find("rayfarm keygen -o NAME"), std::string::npos);
+    EXPECT_NE(ReadFile(keys_.Path("refused.log")).find("rayfarm keygen -o NAME"),
+              std::string::npos);
 }
 
 }  // namespace

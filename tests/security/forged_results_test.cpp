@@ -3,7 +3,6 @@
 // the image is the single-process one. Endpoints are ipc:// in a private folder only.
 #include <gtest/gtest.h>
 
-#include "common/render/local_renderer.h"
 #include "coordinator/farm.h"
 #include "tests/farm_test_util.h"
 #include "tests/security/forger.h"
@@ -16,28 +15,8 @@ using coordinator::FarmOutput;
 
 class ForgedResultsTest : public ::testing::TestWithParam<Lie> {
 protected:
-    static void SetUpTestSuite() {
-        world_ = new render::World(LoadWorld(ScenePath()));
-        Expected<farm::SceneBundle> bundle =
-            farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
-        ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-        bundle_ = new farm::SceneBundle(std::move(*bundle));
-        local_ = new image::Image(render::RenderLocal(*world_, SmallSettings(8), 2).image);
-    }
-    static void TearDownTestSuite() {
-        delete world_;
-        delete bundle_;
-        delete local_;
-    }
-
-    static render::World* world_;
-    static farm::SceneBundle* bundle_;
-    static image::Image* local_;
     TempDir dir_;
 };
-render::World* ForgedResultsTest::world_ = nullptr;
-farm::SceneBundle* ForgedResultsTest::bundle_ = nullptr;
-image::Image* ForgedResultsTest::local_ = nullptr;
 
 TEST_P(ForgedResultsTest, TheLieIsRejectedTheLiarBlockedAndTheImageUnchanged) {
     const std::string endpoint = dir_.Endpoint("farm.ipc");
@@ -46,9 +25,9 @@ TEST_P(ForgedResultsTest, TheLieIsRejectedTheLiarBlockedAndTheImageUnchanged) {
     options.waitForWorkers = 2;  // the forger surely gets jobs
     auto honest = StartWorker(endpoint);
     Forger forger(endpoint, GetParam());
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, SmallSettings(8), options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     EXPECT_GE(forger.jobs(), 1);
     const coordinator::WorkerStats* liar = FindWorker(*farm, kForgerPid);
     ASSERT_NE(liar, nullptr);

@@ -12,7 +12,6 @@
 #include "common/farm/bundle.h"
 #include "common/render/assembler.h"
 #include "common/render/filter.h"
-#include "common/render/local_renderer.h"
 #include "coordinator/farm.h"
 #include "coordinator/farm_journal.h"
 #include "tests/farm_test_util.h"
@@ -28,32 +27,13 @@ constexpr int kTileSize = 8;
 
 class VerifyTest : public ::testing::Test {
 protected:
-    static void SetUpTestSuite() {
-        world_ = new render::World(LoadWorld(ScenePath()));
-        Expected<farm::SceneBundle> bundle =
-            farm::BundleFromDisk(ScenePath(), scene::SceneFormat::kSdl);
-        ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-        bundle_ = new farm::SceneBundle(std::move(*bundle));
-        local_ = new image::Image(render::RenderLocal(*world_, SmallSettings(kTileSize), 2).image);
-    }
-    static void TearDownTestSuite() {
-        delete world_;
-        delete bundle_;
-        delete local_;
-    }
     static int TileCount() {
         const render::RenderSettings s = SmallSettings(kTileSize);
         return ((s.width + kTileSize - 1) / kTileSize) * ((s.height + kTileSize - 1) / kTileSize);
     }
 
-    static render::World* world_;
-    static farm::SceneBundle* bundle_;
-    static image::Image* local_;
     TempDir dir_;
 };
-render::World* VerifyTest::world_ = nullptr;
-farm::SceneBundle* VerifyTest::bundle_ = nullptr;
-image::Image* VerifyTest::local_ = nullptr;
 
 class PlausibleLieTest : public VerifyTest, public ::testing::WithParamInterface<Lie> {};
 
@@ -64,11 +44,11 @@ TEST_P(PlausibleLieTest, IsCaughtByASecondOpinionAndItsTilesAreRenderedAgain) {
     options.waitForWorkers = 2;  // the forger surely gets jobs
     options.verifyFraction = 1;
     auto honest = StartWorker(endpoint);
-    Forger forger(endpoint, GetParam(), world_);
+    Forger forger(endpoint, GetParam(), &TestWorld());
     Expected<FarmOutput> farm =
-        coordinator::RenderOnFarm(*bundle_, SmallSettings(kTileSize), options);
+        coordinator::RenderOnFarm(TestBundle(), SmallSettings(kTileSize), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     EXPECT_GE(forger.jobs(), 1);
     EXPECT_EQ(farm->resultsRejected, 0) << "the lie passes every check on its own";
     const coordinator::WorkerStats* liar = FindWorker(*farm, kForgerPid);
@@ -94,9 +74,9 @@ TEST_F(VerifyTest, WithoutVerificationAPlausibleLieGetsIn) {
     auto honest = StartWorker(endpoint);
     Forger forger(endpoint, Lie::kWhiteTile);
     Expected<FarmOutput> farm =
-        coordinator::RenderOnFarm(*bundle_, SmallSettings(kTileSize), options);
+        coordinator::RenderOnFarm(TestBundle(), SmallSettings(kTileSize), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_FALSE(SameBytes(farm->image, *local_));
+    EXPECT_FALSE(SameBytes(farm->image, LocalImage()));
     EXPECT_EQ(farm->tilesChecked, 0);
     EXPECT_EQ(farm->ownRenders, 0);
 }
@@ -110,9 +90,9 @@ TEST_F(VerifyTest, AnHonestFarmChecksTheFractionAndGivesTheSameBytes) {
     auto first = StartWorker(endpoint);
     auto second = StartWorker(endpoint);
     Expected<FarmOutput> farm =
-        coordinator::RenderOnFarm(*bundle_, SmallSettings(kTileSize), options);
+        coordinator::RenderOnFarm(TestBundle(), SmallSettings(kTileSize), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     EXPECT_EQ(farm->tilesChecked, int(std::ceil(0.25 * TileCount())));
     EXPECT_EQ(farm->verifyMismatches, 0);
     EXPECT_TRUE(farm->liars.empty());
@@ -125,9 +105,9 @@ TEST_F(VerifyTest, WithOneWorkerTheCoordinatorChecks) {
     options.localWorkers = 1;
     options.verifyFraction = 1;
     Expected<FarmOutput> farm =
-        coordinator::RenderOnFarm(*bundle_, SmallSettings(kTileSize), options);
+        coordinator::RenderOnFarm(TestBundle(), SmallSettings(kTileSize), options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     EXPECT_EQ(farm->tilesChecked, TileCount());
     EXPECT_EQ(farm->ownRenders, TileCount());
     EXPECT_EQ(farm->verifyMismatches, 0);
@@ -139,7 +119,7 @@ TEST_F(VerifyTest, ALoneLiarIsCaughtByTheCoordinatorAndTheRenderWaitsForAnHonest
     options.listen = endpoint;
     options.verifyFraction = 1;
     std::unique_ptr<ChildProcess> honest;
-    Forger forger(endpoint, Lie::kOneUlpOff, world_);
+    Forger forger(endpoint, Lie::kOneUlpOff, &TestWorld());
     // The forger is alone at first: the coordinator checks it, catches it and blocks it; the
     // honest worker that comes later renders every tile.
     std::thread late([&] {
@@ -147,10 +127,10 @@ TEST_F(VerifyTest, ALoneLiarIsCaughtByTheCoordinatorAndTheRenderWaitsForAnHonest
         honest = StartWorker(endpoint);
     });
     Expected<FarmOutput> farm =
-        coordinator::RenderOnFarm(*bundle_, SmallSettings(kTileSize), options);
+        coordinator::RenderOnFarm(TestBundle(), SmallSettings(kTileSize), options);
     late.join();
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     const coordinator::WorkerStats* liar = FindWorker(*farm, kForgerPid);
     ASSERT_NE(liar, nullptr);
     EXPECT_EQ(liar->state, "banned");
@@ -169,9 +149,9 @@ TEST_F(VerifyTest, TheJournalForgetsWhatTheLiarSent) {
     options.journalPath = dir_.path() + "/out.rayfarm-journal";
     auto honest = StartWorker(endpoint);
     Forger forger(endpoint, Lie::kWhiteTile);
-    Expected<FarmOutput> farm = coordinator::RenderOnFarm(*bundle_, settings, options);
+    Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), settings, options);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
-    EXPECT_TRUE(SameBytes(farm->image, *local_));
+    EXPECT_TRUE(SameBytes(farm->image, LocalImage()));
     ASSERT_EQ(farm->liars.size(), 1u);
 
     Expected<coordinator::JournalContents> contents = coordinator::ReadJournal(options.journalPath);
@@ -184,7 +164,7 @@ TEST_F(VerifyTest, TheJournalForgetsWhatTheLiarSent) {
         coordinator::ReplayJournal(options.journalPath, *contents, contents->header, assembler);
     ASSERT_TRUE(replayed.ok()) << replayed.status().message();
     ASSERT_TRUE(assembler.Complete());
-    EXPECT_TRUE(SameBytes(assembler.Finish(), *local_));
+    EXPECT_TRUE(SameBytes(assembler.Finish(), LocalImage()));
 }
 
 }  // namespace
