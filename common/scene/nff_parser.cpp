@@ -3,14 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <optional>
 #include <string_view>
 #include <vector>
 
 #include "common/scene/file_loc.h"
+#include "common/scene/nff_polygon.h"
 #include "common/scene/nff_tokenizer.h"
-#include "common/scene/polygon_triangulation.h"
 #include "common/settings/setting_table.h"
 
 // How NFF (NFF.TXT and the README of Eric Haines' SPD 3.14) maps onto a Scene:
@@ -53,7 +52,6 @@ namespace rayfarm::scene {
 namespace {
 
 constexpr int kSpdMaxDepth = 5;
-constexpr uint32_t kUnmapped = std::numeric_limits<uint32_t>::max();
 
 enum class Range { kAny, kNonNegative, kPositive, kUnit };
 
@@ -432,54 +430,11 @@ private:
         return scene_.meshes[*index];
     }
 
-    // Triangulates positions_ (and normals_ for a patch) into the current run's mesh.
+    // Triangulates positions_ (and normals_ for a patch) into the current run's mesh; a
+    // polygon without area adds nothing (not even the run's mesh).
     void AddPolygon(bool smooth) {
-        triangles_.clear();
-        if (TriangulatePolygon(positions_, triangles_) == 0) return;  // no area
-
-        Vec3d geometric(0.0);
-        bool reverse = false;
-        if (smooth) {
-            // Shading normals are made to agree with the geometric one, so that no
-            // barycentric blend of them can vanish. The winding follows the majority of the
-            // given normals (SPD's patches agree with their winding; a few degenerate rim
-            // patches of the teapot at low resolution do not), and a normal on the wrong
-            // side is flipped; a zero or non-finite normal becomes the geometric one.
-            geometric = glm::normalize(PolygonNormal(positions_));
-            double agreement = 0;
-            for (const Vec3d& n : normals_) {
-                const double length = glm::length(n);
-                if (length > 0 && std::isfinite(length))
-                    agreement += glm::dot(n, geometric) / length;
-            }
-            if (agreement < 0) {
-                reverse = true;
-                geometric = -geometric;
-            }
-        }
-
-        Mesh& mesh = CurrentMesh(smooth);
-        remap_.assign(positions_.size(), kUnmapped);
-        for (size_t t = 0; t < triangles_.size(); t += 3) {
-            uint32_t corners[3] = {triangles_[t], triangles_[t + 1], triangles_[t + 2]};
-            if (reverse) std::swap(corners[1], corners[2]);
-            for (uint32_t local : corners) {
-                if (remap_[local] == kUnmapped) {
-                    remap_[local] = uint32_t(mesh.positions.size());
-                    mesh.positions.push_back(positions_[local]);
-                    if (smooth) mesh.normals.push_back(ShadingNormal(normals_[local], geometric));
-                }
-                mesh.indices.push_back(remap_[local]);
-            }
-        }
-    }
-
-    static Vec3d ShadingNormal(const Vec3d& given, const Vec3d& geometric) {
-        const double length = glm::length(given);
-        if (!(length > 0) || !std::isfinite(length)) return geometric;
-        const Vec3d n = given / length;
-        if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z)) return geometric;
-        return glm::dot(n, geometric) < 0 ? -n : n;
+        if (polygon_.Triangulate(positions_, normals_, smooth) == 0) return;
+        polygon_.AppendTo(CurrentMesh(smooth));
     }
 
     void Finish() {
@@ -500,7 +455,7 @@ private:
     std::optional<size_t> flatMesh_, smoothMesh_;  // of the current `f` run
     // Scratch reused across polygons, so a 10,000-polygon file allocates a handful of times.
     std::vector<Vec3d> positions_, normals_;
-    std::vector<uint32_t> triangles_, remap_;
+    NffPolygon polygon_;
 };
 
 }  // namespace
