@@ -148,8 +148,10 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
                 const util::SampleKey key{options.seed, uint32_t(x), uint32_t(y), uint32_t(s)};
                 const util::Uniform2 jitter = util::ToUniform2(
                     util::HashKey(key, uint64_t(render::Decision::kBenchPixelJitter), 0));
-                const float px = float(x) + (float(s % n) + jitter.u) / float(n);
-                const float py = float(y) + (float(s / n) + jitter.v) / float(n);
+                const int column = s % n;
+                const int row = s / n;
+                const float px = float(x) + (float(column) + jitter.u) / float(n);
+                const float py = float(y) + (float(row) + jitter.v) / float(n);
                 const float sx = (2 * px / float(options.width) - 1) * tanHalf * aspect;
                 const float sy = (1 - 2 * py / float(options.height)) * tanHalf;
                 sets.primary.push_back(

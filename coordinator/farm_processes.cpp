@@ -57,6 +57,7 @@ Status LocalWorkers::Start(int count, const std::string& binary,
     argvStrings.push_back(binary);
     argvStrings.insert(argvStrings.end(), args.begin(), args.end());
     std::vector<char*> argv;
+    argv.reserve(argvStrings.size() + 1);
     for (std::string& s : argvStrings) argv.push_back(s.data());
     argv.push_back(nullptr);
     const pid_t parent = getpid();

@@ -39,6 +39,7 @@ RenderOutput RenderLocal(const World& world, const RenderSettings& settings, int
         }
     };
     std::vector<std::thread> pool;
+    pool.reserve(size_t(threads));
     for (int i = 0; i < threads; ++i) pool.emplace_back(work);
     {
         std::unique_lock lock(mutex);

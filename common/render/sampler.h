@@ -46,9 +46,11 @@ public:
         const uint32_t rows = strata / columns;
         util::Uniform2 u = util::ToUniform2(
             util::HashKeyOfPixel(pixelHash_, sample_, decision, uint64_t(subIndex) + 1));
+        const uint32_t column = stratum % columns;
+        const uint32_t row = stratum / columns;
         // Rounding can carry (k + 0.99999994) / n up to exactly 1; keep the half-open range.
-        return {std::min((float(stratum % columns) + u.u) / float(columns), kOneMinusEpsilon),
-                std::min((float(stratum / columns) + u.v) / float(rows), kOneMinusEpsilon)};
+        return {std::min((float(column) + u.u) / float(columns), kOneMinusEpsilon),
+                std::min((float(row) + u.v) / float(rows), kOneMinusEpsilon)};
     }
 
 private:
