@@ -130,9 +130,8 @@ rayfarm::Status SetUpCurve(CommandLine& line) {
     return rayfarm::Status::Ok();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// Parses the flags, sets up logging and the keys, and runs the worker; its exit code.
+int Main(int argc, char** argv) {
     CommandLine line;
     line.options.threads = int(std::max(1u, std::thread::hardware_concurrency()));
     CLI::App app{"rayfarm-worker: renders tiles for a rayfarm coordinator"};
@@ -150,8 +149,16 @@ int main(int argc, char** argv) {
         return rayfarm::worker::kExitUsage;
     }
     InstallSignalHandlers();
+    return rayfarm::worker::RunWorker(line.options);
+}
+
+}  // namespace
+
+// Exceptions are for start-up (a flag CLI11 refuses to register, a socket that cannot be
+// made): caught here, once, with the reason.
+int main(int argc, char** argv) {
     try {
-        return rayfarm::worker::RunWorker(line.options);
+        return Main(argc, argv);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "rayfarm-worker: %s\n", e.what());
         return 1;
