@@ -20,7 +20,6 @@
 #include <zmq.hpp>
 
 #include "common/farm/convert.h"
-#include "common/farm/protocol.h"
 #include "common/net/curve_key_files.h"
 #include "common/net/curve_sockets.h"
 #include "common/net/framing.h"
@@ -29,6 +28,7 @@
 #include "coordinator/farm.h"
 #include "tests/farm_test_util.h"
 #include "tests/security/captured_log.h"
+#include "tests/security/forger.h"
 
 namespace rayfarm::farmtest {
 namespace {
@@ -66,14 +66,7 @@ public:
 
 private:
     void Run() {
-        proto::Envelope hello;
-        hello.mutable_hello()->set_protocol_version(farm::kProtocolVersion);
-        hello.mutable_hello()->set_build_id(farm::BuildId());
-        hello.mutable_hello()->set_math_variant(farm::MathVariant());
-        hello.mutable_hello()->set_host("honest-peer");
-        hello.mutable_hello()->set_pid(1);
-        hello.mutable_hello()->set_threads(1);
-        net::Send(socket_, hello, nullptr);
+        net::Send(socket_, PeerHello("honest-peer", 1), nullptr);
         std::optional<render::TileRenderer> renderer;
         while (!stop_) {
             zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};

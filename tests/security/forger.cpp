@@ -84,17 +84,21 @@ proto::Envelope Forger::Answer(const proto::TileJob& job, Lie lie) const {
     return envelope;
 }
 
+proto::Envelope PeerHello(const std::string& host, int pid) {
+    proto::Envelope hello;
+    hello.mutable_hello()->set_protocol_version(farm::kProtocolVersion);
+    hello.mutable_hello()->set_build_id(farm::BuildId());
+    hello.mutable_hello()->set_math_variant(farm::MathVariant());
+    hello.mutable_hello()->set_host(host);
+    hello.mutable_hello()->set_pid(pid);
+    hello.mutable_hello()->set_threads(1);
+    return hello;
+}
+
 void Forger::Run(const std::string& endpoint, Lie lie) {
     net::ConfigureSocket(socket_);
     socket_.connect(endpoint);
-    proto::Envelope hello;
-    hello.mutable_hello()->set_protocol_version(farm::kProtocolVersion);
-    hello.mutable_hello()->set_build_id(farm::BuildId());  // a perfect disguise
-    hello.mutable_hello()->set_math_variant(farm::MathVariant());
-    hello.mutable_hello()->set_host("forger");
-    hello.mutable_hello()->set_pid(kForgerPid);
-    hello.mutable_hello()->set_threads(1);
-    net::Send(socket_, hello, nullptr);
+    net::Send(socket_, PeerHello("forger", kForgerPid), nullptr);  // a perfect disguise
     while (!stop_) {
         zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
         zmq::poll(&item, 1, std::chrono::milliseconds(50));

@@ -26,6 +26,10 @@ enum class Lie {
 // The pid the forger claims in its hello, so a test can find it among the workers.
 constexpr int kForgerPid = 999999;
 
+// The hello of a peer a test runs in its own process: this build's protocol, build id and
+// math variant (so the coordinator takes it for a real worker), one thread, `host` and `pid`.
+proto::Envelope PeerHello(const std::string& host, int pid);
+
 // A peer that speaks the farm protocol and lies: says hello (with this build's id, a perfect
 // disguise), asks for two jobs and answers every one with `lie`, heartbeating until it is
 // destroyed. `world` is the scene's, for kOneUlpOff.
