@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <string>
 #include <thread>
 #include <vector>
@@ -139,12 +140,12 @@ Checksum Sum(const std::vector<uint8_t>& occluded) {
                                    const std::vector<RayResult>& b) {
     size_t count = 0;
     for (size_t i = 0; i < a.size(); ++i) {
-        if (a[i].Hit() != b[i].Hit()) {
-            ++count;
-        } else if (a[i].Hit() && (a[i].primitive != b[i].primitive ||
-                                  std::abs(a[i].t - b[i].t) > 1e-4f * std::max(a[i].t, b[i].t))) {
-            ++count;
-        }
+        const bool hitDiffers = a[i].Hit() != b[i].Hit();
+        // Both hit (or hitDiffers already counts it): the same primitive at nearly the same t?
+        const bool placeDiffers =
+            a[i].Hit() && (a[i].primitive != b[i].primitive ||
+                           std::abs(a[i].t - b[i].t) > 1e-4f * std::max(a[i].t, b[i].t));
+        if (hitDiffers || placeDiffers) ++count;
     }
     return count;
 }
@@ -462,4 +463,12 @@ int Run(int argc, char** argv) {
 }  // namespace
 }  // namespace rayfarm::bench
 
-int main(int argc, char** argv) { return rayfarm::bench::Run(argc, argv); }
+// Exceptions (a bad flag CLI11 cannot parse, a failed allocation): caught here, with the reason.
+int main(int argc, char** argv) {
+    try {
+        return rayfarm::bench::Run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rayfarm-bench-rays: %s\n", e.what());
+        return 1;
+    }
+}

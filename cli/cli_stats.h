@@ -13,6 +13,8 @@
 namespace rayfarm::cli {
 
 // What a render reports when it ends: printed as a summary and written with --stats as JSON.
+// NOLINTNEXTLINE(bugprone-exception-escape): clang-tidy 14 flags every struct with a
+// nlohmann::json member (the library's noexcept moves hold throws it cannot rule out)
 struct RenderReport {
     std::string scene;
     std::string output;

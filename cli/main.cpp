@@ -10,7 +10,9 @@
 #include "cli/typo_hints.h"
 #include "common/util/log.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
     CLI::App app{"rayfarm: a stochastic ray tracer and the render farm that runs it"};
     app.require_subcommand(1);
     app.footer(rayfarm::cli::kExitCodeTable);
@@ -43,4 +45,16 @@ int main(int argc, char** argv) {
         return rayfarm::cli::kExitUsage;
     }
     return exitCode;
+}
+
+}  // namespace
+
+// An exception that escapes Main (a flag CLI11 refuses to register) is caught here, once.
+int main(int argc, char** argv) {
+    try {
+        return Main(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rayfarm: error: %s\n", e.what());
+        return rayfarm::cli::kExitUsage;
+    }
 }

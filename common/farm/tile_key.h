@@ -16,6 +16,8 @@ struct TileKey {
     int tileIndex = 0;
     int attempt = 0;
 
+    // NOLINTNEXTLINE(modernize-use-nullptr): clang-tidy 14 takes the 0 its own defaulted <=>
+    // compares against for a null pointer
     auto operator<=>(const TileKey&) const = default;
 };
 

@@ -19,12 +19,16 @@ inline float EncodeUnit(float linear, Transfer transfer) {
     return transfer == Transfer::kSrgb ? LinearToSrgb(v) : v;
 }
 
-// Adding 0.5 then truncating rounds to nearest: the encoded value is >= 0.
+// Adding 0.5 then truncating rounds to nearest: the encoded value is >= 0. (lround would
+// round the float sum differently in rare cases and so change images' bytes: hence the two
+// NOLINTs of bugprone-incorrect-roundings.)
 inline uint8_t EncodeUint8(float linear, Transfer transfer) {
+    // NOLINTNEXTLINE(bugprone-incorrect-roundings): deliberate, see above
     return static_cast<uint8_t>(EncodeUnit(linear, transfer) * 255.0f + 0.5f);
 }
 
 inline uint16_t EncodeUint16(float linear, Transfer transfer) {
+    // NOLINTNEXTLINE(bugprone-incorrect-roundings): deliberate, see above
     return static_cast<uint16_t>(EncodeUnit(linear, transfer) * 65535.0f + 0.5f);
 }
 

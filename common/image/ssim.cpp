@@ -19,7 +19,8 @@ constexpr double kC2 = (0.03 * 1.0) * (0.03 * 1.0);
 std::array<double, 2 * kRadius + 1> GaussianWeights() {
     std::array<double, 2 * kRadius + 1> w{};
     for (int i = -kRadius; i <= kRadius; ++i) {
-        w[size_t(i + kRadius)] = std::exp(-double(i * i) / (2.0 * kSigma * kSigma));
+        const int index = i + kRadius;
+        w[size_t(index)] = std::exp(-double(i * i) / (2.0 * kSigma * kSigma));
     }
     return w;
 }
@@ -40,7 +41,8 @@ std::vector<double> Blur(const std::vector<double>& plane, int width, int height
             double sum = 0, weight = 0;
             for (int k = std::max(-kRadius, -x); k <= std::min(kRadius, width - 1 - x); ++k) {
                 const double w = kWeights[size_t(k + kRadius)];
-                sum += w * plane[size_t(y) * width + size_t(x + k)];
+                const int column = x + k;
+                sum += w * plane[size_t(y) * width + size_t(column)];
                 weight += w;
             }
             rows[size_t(y) * width + x] = sum / weight;
@@ -51,7 +53,8 @@ std::vector<double> Blur(const std::vector<double>& plane, int width, int height
             double sum = 0, weight = 0;
             for (int k = std::max(-kRadius, -y); k <= std::min(kRadius, height - 1 - y); ++k) {
                 const double w = kWeights[size_t(k + kRadius)];
-                sum += w * rows[size_t(y + k) * width + x];
+                const int row = y + k;
+                sum += w * rows[size_t(row) * width + x];
                 weight += w;
             }
             out[size_t(y) * width + x] = sum / weight;
