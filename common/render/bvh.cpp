@@ -372,8 +372,9 @@ uint32_t Bvh::Collapse(uint32_t binary) {
         WideBvhNode& node = wide_[index];
         for (int i = 0; i < kBvhWidth; ++i) {
             for (int axis = 0; axis < 3; ++axis) {
-                node.planes[2 * axis][i] = kInfinity;
-                node.planes[2 * axis + 1][i] = -kInfinity;
+                const int lowerPlane = 2 * axis;  // then the upper one
+                node.planes[lowerPlane][i] = kInfinity;
+                node.planes[lowerPlane + 1][i] = -kInfinity;
             }
             node.child[i] = 0;
             node.count[i] = 0;
@@ -392,8 +393,9 @@ uint32_t Bvh::Collapse(uint32_t binary) {
         }
         WideBvhNode& node = wide_[index];  // Collapse may have moved the array
         for (int axis = 0; axis < 3; ++axis) {
-            node.planes[2 * axis][i] = child.lower[axis];
-            node.planes[2 * axis + 1][i] = child.upper[axis];
+            const int lowerPlane = 2 * axis;  // then the upper one
+            node.planes[lowerPlane][i] = child.lower[axis];
+            node.planes[lowerPlane + 1][i] = child.upper[axis];
         }
         node.child[i] = childRef;
         node.count[i] = childCount;

@@ -64,8 +64,10 @@ void Integrator::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) c
     // divisions and square roots overlap; made one before each trace, each waited alone.
     for (int s = 0; s < count; ++s) {
         const Vec2 jitter = StratifiedSampler(pixelHash, s, n).PixelJitter();
-        const float filmX = float(px) + (float(s % n) + jitter.x) * cell;
-        const float filmY = float(py) + (float(s / n) + jitter.y) * cell;
+        const int column = s % n;  // of the sample's cell in the pixel's n x n grid
+        const int row = s / n;
+        const float filmX = float(px) + (float(column) + jitter.x) * cell;
+        const float filmY = float(py) + (float(row) + jitter.y) * cell;
         cameraRays_[size_t(s)] = camera_.GenerateRay(filmX, filmY);
     }
     // Their nearest hits two at a time, with interleaved traversals, then each one shaded.
