@@ -68,11 +68,12 @@ public:
         : layout_(layout), socket_(context_, zmq::socket_type::dealer) {
         thread_ = std::thread([this, endpoint] { Run(endpoint); });
     }
-    ~ReplayPeer() {
+    ~ReplayPeer() { Stop(); }
+    void Stop() {
         stop_ = true;
-        thread_.join();
+        if (thread_.joinable()) thread_.join();
     }
-    // From the first job received to the Release: the coordinator's pace alone.
+    // From the first job received to the Release: the coordinator's pace alone. After Stop().
     double DealingSeconds() const { return std::chrono::duration<double>(end_ - start_).count(); }
     int answered() const { return answered_; }
 
@@ -213,6 +214,7 @@ int main(int argc, char** argv) {
             return 1;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the Release arrives
+        peer.Stop();
         const double seconds = peer.DealingSeconds();
         rates.push_back(seconds > 0 ? layout.tileCount() / seconds : 0);
         cpuPerTile.push_back(1e6 * cpu / layout.tileCount());

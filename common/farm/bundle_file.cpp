@@ -1,5 +1,6 @@
 #include "common/farm/bundle_file.h"
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
