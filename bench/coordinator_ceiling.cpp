@@ -26,6 +26,7 @@
 #include "common/farm/protocol.h"
 #include "common/net/framing.h"
 #include "common/render/filter.h"
+#include "common/render/test_tile_result.h"
 #include "common/render/tile.h"
 #include "common/util/log.h"
 #include "coordinator/farm.h"
@@ -45,17 +46,8 @@ light { center 2 4 3  radius 0.5  color 1 1 1  intensity 1 }
 // A tile of the right shape with plausible values: what a worker would send for it. Tiles of
 // one shape class (interior, an edge, a corner) differ only in their rectangle.
 render::TileResult ShapedResult(const render::FrameLayout& layout, int tileIndex) {
-    render::TileResult result;
-    result.tileIndex = tileIndex;
-    result.rect = layout.Tile(tileIndex);
-    for (int y = result.rect.y0; y < result.rect.y1; ++y) {
-        for (int x = result.rect.x0; x < result.rect.x1; ++x) {
-            if (layout.IsInterior(result.rect, x, y)) result.interiorPixels.push_back(Color(0.5f));
-        }
-    }
-    layout.ForEachBorderPartial(
-        result.rect, [&](int, int, int) { result.borderPartials.push_back(Color(0.25f)); });
-    result.rays.camera = uint64_t(result.rect.pixels()) * uint64_t(layout.samplesPerPixel());
+    render::TileResult result =
+        render::test::ResultOfShape(layout, tileIndex, Color(0.5f), Color(0.25f));
     result.rays.shadow = result.rays.camera;
     return result;
 }

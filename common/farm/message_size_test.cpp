@@ -6,6 +6,7 @@
 
 #include "common/farm/convert.h"
 #include "common/render/filter.h"
+#include "common/render/test_tile_result.h"
 #include "common/render/tile.h"
 
 namespace rayfarm::farm {
@@ -15,16 +16,8 @@ namespace {
 proto::Envelope ResultMessage(const render::RenderSettings& s, int tileIndex) {
     const render::Filter filter(s.filter, s.samplesPerAxis, s.filterSigma);
     const render::FrameLayout layout(s.width, s.height, s.tileSize, filter);
-    render::TileResult result;
-    result.tileIndex = tileIndex;
-    result.rect = layout.Tile(tileIndex);
-    const render::TileRect& r = result.rect;
-    for (int y = r.y0; y < r.y1; ++y) {
-        for (int x = r.x0; x < r.x1; ++x) {
-            if (layout.IsInterior(r, x, y)) result.interiorPixels.push_back(Color(0.5f));
-        }
-    }
-    layout.ForEachBorderPartial(r, [&](int, int, int) { result.borderPartials.push_back({}); });
+    render::TileResult result =
+        render::test::ResultOfShape(layout, tileIndex, Color(0.5f), Color(0.0f));
     const uint64_t most = std::numeric_limits<uint64_t>::max();
     result.rays = {most, most, most, most};
     result.seconds = 1e300;

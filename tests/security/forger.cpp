@@ -7,6 +7,7 @@
 #include "common/farm/protocol.h"
 #include "common/net/framing.h"
 #include "common/render/filter.h"
+#include "common/render/test_tile_result.h"
 #include "common/render/tile_renderer.h"
 
 namespace rayfarm::farmtest {
@@ -16,18 +17,7 @@ namespace {
 render::TileResult WhiteTile(const render::RenderSettings& settings, int tileIndex) {
     const render::Filter filter(settings.filter, settings.samplesPerAxis, settings.filterSigma);
     const render::FrameLayout layout(settings.width, settings.height, settings.tileSize, filter);
-    render::TileResult result;
-    result.tileIndex = tileIndex;
-    result.rect = layout.Tile(tileIndex);
-    for (int y = result.rect.y0; y < result.rect.y1; ++y) {
-        for (int x = result.rect.x0; x < result.rect.x1; ++x) {
-            if (layout.IsInterior(result.rect, x, y)) result.interiorPixels.push_back(Color(1.0f));
-        }
-    }
-    layout.ForEachBorderPartial(
-        result.rect, [&](int, int, int) { result.borderPartials.push_back(Color(1.0f)); });
-    result.rays.camera = uint64_t(result.rect.pixels()) * uint64_t(layout.samplesPerPixel());
-    return result;
+    return render::test::ResultOfShape(layout, tileIndex, Color(1.0f), Color(1.0f));
 }
 
 }  // namespace
