@@ -3,6 +3,11 @@
 #include <chrono>
 #include <ostream>
 
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "coordinator/job_board.h"
 #include "coordinator/tile_book.h"
 
 // What the tests of the TileBook and the JobBoard share: a clock moved by hand and a way to
@@ -31,5 +36,17 @@ public:
 private:
     net::Clock::time_point now_ = net::Clock::time_point() + std::chrono::hours(1);
 };
+
+// Joins `peer` to the board and grants it `credits`.
+inline void JoinWithCredit(JobBoard& board, const std::string& peer, int credits) {
+    board.Join(peer, "name-of-" + peer);
+    ASSERT_TRUE(board.Credit(peer, credits));
+}
+
+// The worker answers the copy `key` with pixels that go into the image.
+inline void FinishCopy(JobBoard& board, const std::string& peer, const farm::TileKey& key) {
+    ASSERT_TRUE(board.Answer(peer, key));
+    board.Accept(peer, key);
+}
 
 }  // namespace rayfarm::coordinator

@@ -22,13 +22,9 @@ Order CancelOf(const std::string& peer, uint64_t job, int tile, int attempt) {
 
 class JobBoardTest : public ::testing::Test {
 protected:
-    void Join(const std::string& peer, int credits) {
-        board_.Join(peer, "name-of-" + peer);
-        ASSERT_TRUE(board_.Credit(peer, credits));
-    }
+    void Join(const std::string& peer, int credits) { JoinWithCredit(board_, peer, credits); }
     void Finish(const std::string& peer, const farm::TileKey& key) {
-        ASSERT_TRUE(board_.Answer(peer, key));
-        board_.Accept(peer, key);
+        FinishCopy(board_, peer, key);
     }
     // Every copy dealt in `orders` comes back done.
     void FinishAll(const std::vector<Order>& orders) {

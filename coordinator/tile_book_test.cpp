@@ -29,15 +29,9 @@ protected:
     TileBook& MakeBook(int tiles, TileBookRules rules = {}) {
         return board_.Add(kRender, tiles, rules);
     }
-    // Joins `peer` and grants it `credits`.
-    void Join(const std::string& peer, int credits) {
-        board_.Join(peer, "name-of-" + peer);
-        ASSERT_TRUE(board_.Credit(peer, credits));
-    }
-    // The worker answers with pixels that go into the image.
+    void Join(const std::string& peer, int credits) { JoinWithCredit(board_, peer, credits); }
     void Finish(const std::string& peer, const farm::TileKey& key) {
-        ASSERT_TRUE(board_.Answer(peer, key));
-        board_.Accept(peer, key);
+        FinishCopy(board_, peer, key);
     }
 
     FakeClock clock_;
