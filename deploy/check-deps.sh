@@ -8,7 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-commands=(bash sh make cmake ninja c++ clang++-14 clang-format-14 pkg-config protoc readelf gnuplot idiff sqlite3 "$@")
+# The Slurm test (tests/slurm/) starts the daemons and drives them with the client commands.
+commands=(bash sh make cmake ninja c++ clang++-14 clang-format-14 pkg-config protoc readelf gnuplot idiff sqlite3
+          munged slurmctld slurmd sbatch srun sinfo squeue scontrol scancel "$@")
 
 mapfile -t listed < <(bash deploy/install-deps.sh --list)
 # The list and everything it pulls in (Depends and Pre-Depends, recursively).

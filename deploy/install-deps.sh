@@ -25,6 +25,7 @@ packages=(
     clang-14 libclang-rt-14-dev            # make fuzz, make tsan: libFuzzer, ASan, UBSan, TSan
     clang-format-14 clang-tidy-14          # the format check (a test) and make tidy
     llvm-14                                # llvm-symbolizer: sanitizer reports name the lines
+    slurmctld slurmd slurm-client munge    # a one-node Slurm the deploy test starts (deploy/slurm/)
 )
 
 if [ "${1:-}" = "--list" ]; then
