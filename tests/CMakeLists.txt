@@ -38,6 +38,20 @@ add_test(NAME deploy_runtime_packages_cover_every_library
                  $<TARGET_FILE:rayfarm_image_oiio>)
 set_tests_properties(deploy_runtime_packages_cover_every_library PROPERTIES LABELS "deploy")
 
+# deploy/slurm/ for real (tests/slurm/): a one-node Slurm cluster (munged, slurmctld, slurmd
+# from Debian) started in a temporary folder on loopback; the workers as a job array, and the
+# one-node allocation script, must each give the single-process image. They need root and Slurm
+# (deploy/install-deps.sh installs it) and skip, saying why, without them (exit 77). One at a
+# time: each cluster takes the machine's two CPUs.
+foreach(scenario array allocation)
+    add_test(NAME slurm_${scenario}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/farm_slurm_test.sh ${scenario}
+                     $<TARGET_FILE:rayfarm> $<TARGET_FILE:rayfarm-worker>
+                     ${CMAKE_SOURCE_DIR}/scenes/features/reflection_refraction.sdl)
+    set_tests_properties(slurm_${scenario} PROPERTIES LABELS "deploy;slurm" SKIP_RETURN_CODE 77
+                         TIMEOUT 180 RESOURCE_LOCK slurm)
+endforeach()
+
 # The layering check (cmake/check_layering.cmake) on a two-room tree whose render header
 # includes scene: it must fail, or the build's check would pass anything.
 add_test(NAME layering_check_fails_on_a_forbidden_include
