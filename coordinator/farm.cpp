@@ -65,7 +65,7 @@ Coordinator::Coordinator(const farm::SceneBundle& bundle, const render::RenderSe
       settings_(settings),
       options_(options),
       filter_(settings.filter, settings.samplesPerAxis, settings.filterSigma),
-      layout_(settings.width, settings.height, settings.tileSize, filter_),
+      layout_(settings, filter_),
       assembler_(layout_, filter_),
       renderId_(NewRenderId()),
       board_([] { return net::Clock::now(); }),

@@ -10,16 +10,17 @@ namespace rayfarm::render {
 Assembler::Assembler(const FrameLayout& layout, const Filter& filter)
     : layout_(layout),
       filter_(filter),
-      bandSlot_(size_t(layout.width()) * layout.height(), -1),
+      bandSlot_(size_t(layout.window().pixels()), -1),
       done_(size_t(layout.tileCount()), 0),
       tileRays_(size_t(layout.tileCount())) {
-    image_.width = layout.width();
-    image_.height = layout.height();
+    const TileRect& window = layout.window();
+    image_.width = window.width();
+    image_.height = window.height();
     image_.pixels.assign(size_t(image_.width) * image_.height, Color(0.0f));
     int32_t slots = 0;
-    for (int y = 0; y < layout.height(); ++y) {
-        for (int x = 0; x < layout.width(); ++x) {
-            if (layout.IsBand(x, y)) bandSlot_[size_t(y) * layout.width() + x] = slots++;
+    for (int y = window.y0; y < window.y1; ++y) {
+        for (int x = window.x0; x < window.x1; ++x) {
+            if (layout.IsBand(x, y)) bandSlot_[SlotIndex(x, y)] = slots++;
         }
     }
     partials_.assign(size_t(slots) * kNeighbourhood, Color(0.0f));
@@ -57,12 +58,13 @@ Status Assembler::Add(const TileResult& result, bool* accepted) {
     // of a big farm adds tens of thousands of tiles a second.
     const TileRect inner = layout_.InteriorOf(rect);
     const Color* from = result.interiorPixels.data();
+    const TileRect& window = layout_.window();
     for (int y = inner.y0; y < inner.y1; ++y, from += inner.width()) {
-        std::copy(from, from + inner.width(), &image_.at(inner.x0, y));
+        std::copy(from, from + inner.width(), &image_.at(inner.x0 - window.x0, y - window.y0));
     }
     size_t next = 0;
     layout_.ForEachBorderPartial(rect, [&](int px, int py, int k) {
-        const int32_t slot = bandSlot_[size_t(py) * layout_.width() + px];
+        const int32_t slot = bandSlot_[SlotIndex(px, py)];
         RAYFARM_CHECK(slot >= 0);  // the layout names band pixels only
         const size_t index = size_t(slot) * kNeighbourhood + size_t(k);
         partials_[index] = result.borderPartials[next++];
@@ -81,7 +83,7 @@ void Assembler::Remove(int index) {
     // The interior pixels stay until the tile comes again and overwrites them; the preview
     // shows the tile as pending meanwhile. Its partials must stop counting at once.
     layout_.ForEachBorderPartial(layout_.Tile(index), [&](int px, int py, int k) {
-        const int32_t slot = bandSlot_[size_t(py) * layout_.width() + px];
+        const int32_t slot = bandSlot_[SlotIndex(px, py)];
         const size_t partial = size_t(slot) * kNeighbourhood + size_t(k);
         partials_[partial] = Color(0.0f);
         partialSeen_[partial] = 0;
@@ -98,16 +100,19 @@ void Assembler::Remove(int index) {
 
 image::Image Assembler::Finish() {
     RAYFARM_CHECK(Complete());
+    // The frame's size, not the window's: the filter is clipped at the frame's edges only.
     const int w = layout_.width(), h = layout_.height();
-    for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
-            const int32_t slot = bandSlot_[size_t(y) * w + x];
+    const TileRect& window = layout_.window();
+    for (int y = window.y0; y < window.y1; ++y) {
+        for (int x = window.x0; x < window.x1; ++x) {
+            const int32_t slot = bandSlot_[SlotIndex(x, y)];
             if (slot < 0) continue;
-            image_.at(x, y) = CombinePartials(filter_, x, y, w, h, [&](int k) {
-                const size_t index = size_t(slot) * kNeighbourhood + size_t(k);
-                RAYFARM_CHECK(partialSeen_[index]);  // every tile is in: every partial is
-                return partials_[index];
-            });
+            image_.at(x - window.x0, y - window.y0) =
+                CombinePartials(filter_, x, y, w, h, [&](int k) {
+                    const size_t index = size_t(slot) * kNeighbourhood + size_t(k);
+                    RAYFARM_CHECK(partialSeen_[index]);  // every tile is in: every partial is
+                    return partials_[index];
+                });
         }
     }
     return image_;
@@ -116,13 +121,15 @@ image::Image Assembler::Finish() {
 image::Image Assembler::Preview(Color pending) const {
     image::Image preview = image_;
     const int w = layout_.width(), h = layout_.height();
-    for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
+    const TileRect& window = layout_.window();
+    for (int y = window.y0; y < window.y1; ++y) {
+        for (int x = window.x0; x < window.x1; ++x) {
+            Color& shown = preview.at(x - window.x0, y - window.y0);
             if (!done_[size_t(layout_.TileIndexOf(x, y))]) {
-                preview.at(x, y) = pending;
+                shown = pending;
                 continue;
             }
-            const int32_t slot = bandSlot_[size_t(y) * w + x];
+            const int32_t slot = bandSlot_[SlotIndex(x, y)];
             if (slot < 0) continue;
             // A band pixel before all its neighbours arrive: an approximation from the
             // partials at hand.
@@ -131,7 +138,7 @@ image::Image Assembler::Preview(Color pending) const {
                 const size_t index = size_t(slot) * kNeighbourhood + size_t(k);
                 if (partialSeen_[index]) sum += partials_[index];
             }
-            preview.at(x, y) = sum / WeightSum(filter_, x, y, w, h);
+            shown = sum / WeightSum(filter_, x, y, w, h);
         }
     }
     return preview;

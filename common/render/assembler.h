@@ -15,6 +15,7 @@ namespace rayfarm::render {
 // worker: interior pixels are copied, the partial sums for band pixels are kept until every
 // tile is in, then each band pixel is finished from the partials of the tiles it overlaps
 // with the same CombinePartials the tiles use. The result is bit-identical to any tiling.
+// The image is the layout's window (a crop, or the whole frame).
 // Not thread-safe: one owner feeds it.
 class Assembler {
 public:
@@ -45,11 +46,18 @@ public:
     image::Image Preview(Color pending) const;
 
 private:
+    // Where frame pixel (px, py) of the window keeps its band slot.
+    size_t SlotIndex(int px, int py) const {
+        const TileRect& window = layout_.window();
+        return size_t(py - window.y0) * size_t(window.width()) + size_t(px - window.x0);
+    }
+
     FrameLayout layout_;
     Filter filter_;
     image::Image image_;
     // Frame-sized arrays, on huge pages (huge_page_allocator.h).
-    util::LargeVector<int32_t> bandSlot_;  // per pixel: its 9 partials start at 9 * slot, or -1
+    util::LargeVector<int32_t>
+        bandSlot_;  // per window pixel: its 9 partials start at 9 * slot, or -1
     util::LargeVector<Color> partials_;
     util::LargeVector<uint8_t> partialSeen_;
     std::vector<uint8_t> done_;

@@ -18,7 +18,7 @@ RenderOutput RenderLocal(const World& world, const RenderSettings& settings, int
                          const ProgressCallback& progress) {
     util::Stopwatch clock;
     const Filter filter(settings.filter, settings.samplesPerAxis, settings.filterSigma);
-    const FrameLayout layout(settings.width, settings.height, settings.tileSize, filter);
+    const FrameLayout layout(settings, filter);
     Assembler assembler(layout, filter);
     threads = std::max(1, threads);
 

@@ -11,6 +11,7 @@ std::string RenderSettings::Describe() const {
         << " filter=" << (filter == FilterKind::kGaussian ? "gaussian" : "box");
     if (filter == FilterKind::kGaussian) out << " sigma=" << filterSigma;
     out << " min-contribution=" << minContribution;
+    if (crop) out << " crop=" << crop->ToText();
     return out.str();
 }
 

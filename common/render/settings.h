@@ -1,8 +1,10 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
+#include "common/render/crop_window.h"
 #include "common/settings/setting_table.h"
 
 namespace rayfarm::render {
@@ -11,7 +13,8 @@ enum class FilterKind { kGaussian, kBox };
 
 // Everything that decides the bytes of an image besides the scene. Two renders with the same
 // scene and the same RenderSettings produce the same image, whatever threads, tiles or workers.
-// (Tile size is here because the farm ships it, but it never changes the image.)
+// (Tile size is here because the farm ships it, but it never changes the image; a crop
+// chooses which of the frame's pixels the image holds, never their values.)
 struct RenderSettings {
     // Defaults, limits and help: common/settings/setting_table.h.
     int width = settings::kWidth.byDefault;
@@ -27,6 +30,9 @@ struct RenderSettings {
     // secondary rays weighted less than this are skipped
     float minContribution = settings::kMinContribution.byDefault;
     int tileSize = settings::kTileSize.byDefault;  // pixels per tile side
+    // Only these pixels are rendered, and the image is the window's size; each holds the
+    // bytes it holds in the whole frame's image. Unset: the whole frame (settings::kCrop).
+    std::optional<CropWindow> crop;
 
     // A one-line human summary, also stored in image metadata.
     std::string Describe() const;

@@ -27,7 +27,7 @@ TileRenderer::TileRenderer(const World& world, const RenderSettings& settings)
     : settings_(settings),
       integrator_(world, settings),
       filter_(settings.filter, settings.samplesPerAxis, settings.filterSigma),
-      layout_(settings.width, settings.height, settings.tileSize, filter_) {}
+      layout_(settings, filter_) {}
 
 TileResult TileRenderer::Render(int tileIndex) {
     util::Stopwatch clock;
@@ -55,12 +55,12 @@ TileResult TileRenderer::Render(int tileIndex) {
     auto sampleAt = [&](int sx, int sy) {
         return samples_[size_t(sy - sy0) * gridWidth + size_t(sx - sx0)];
     };
-    for (int py = r.y0; py < r.y1; ++py) {
-        for (int px = r.x0; px < r.x1; ++px) {
-            if (layout_.IsInterior(r, px, py)) {
-                result.interiorPixels.push_back(
-                    ReconstructPixel(filter_, px, py, settings_.width, settings_.height, sampleAt));
-            }
+    const TileRect inner = layout_.InteriorOf(r);
+    result.interiorPixels.reserve(size_t(inner.pixels()));
+    for (int py = inner.y0; py < inner.y1; ++py) {
+        for (int px = inner.x0; px < inner.x1; ++px) {
+            result.interiorPixels.push_back(
+                ReconstructPixel(filter_, px, py, settings_.width, settings_.height, sampleAt));
         }
     }
     layout_.ForEachBorderPartial(r, [&](int px, int py, int k) {

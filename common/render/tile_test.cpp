@@ -123,5 +123,80 @@ TEST(FrameLayout, BorderPartialsCoverEveryBandPixelsSourcesOnceInOrder) {
     EXPECT_GT(expected, 100u);
 }
 
+RenderSettings Cropped(int width, int height, int tileSize, CropWindow crop) {
+    RenderSettings s;
+    s.width = width;
+    s.height = height;
+    s.tileSize = tileSize;
+    s.crop = crop;
+    return s;
+}
+
+// A crop's tiles cover its window and the one-pixel ring its filter reaches, inside the frame.
+TEST(FrameLayout, ACropsTilesCoverItsWindowAndTheRingAroundIt) {
+    const Filter gaussian(FilterKind::kGaussian, 2, 0.5f);
+    const FrameLayout layout(Cropped(20, 10, 4, {5, 0, 9, 3}), gaussian);
+    EXPECT_EQ(layout.window(), (TileRect{5, 0, 9, 3}));
+    EXPECT_EQ(layout.traced(), (TileRect{4, 0, 10, 4}));  // no ring above row 0
+    EXPECT_EQ(layout.tilesX(), 2);
+    EXPECT_EQ(layout.tilesY(), 1);
+    EXPECT_EQ(layout.Tile(1), (TileRect{8, 0, 10, 4}));
+    EXPECT_FALSE(layout.IsInterior(layout.Tile(0), 4, 1));  // the ring is never reconstructed
+    const Filter box(FilterKind::kBox, 2, 0.5f);
+    EXPECT_EQ(FrameLayout(Cropped(20, 10, 4, {5, 0, 9, 3}), box).traced(),
+              (TileRect{5, 0, 9, 3}));  // the box filter reaches no neighbour
+    const FrameLayout whole(Cropped(20, 10, 4, {0, 0, 20, 10}), gaussian);
+    EXPECT_EQ(whole.traced(), (TileRect{0, 0, 20, 10}));
+    EXPECT_EQ(whole.tileCount(), FrameLayout(20, 10, 4, gaussian).tileCount());
+}
+
+// Each partial sum a band pixel of the window needs comes from exactly one tile, in the
+// canonical order, and the interiors and band pixels are exactly the window's pixels.
+TEST(FrameLayout, ACropsBandPixelsGetEachPartialOnceAndItsInteriorsStayInTheWindow) {
+    const Filter filter(FilterKind::kGaussian, 3, 0.5f);
+    for (const CropWindow crop :
+         {CropWindow{0, 0, 11, 9}, CropWindow{3, 2, 8, 7}, CropWindow{0, 0, 1, 1},
+          CropWindow{10, 8, 11, 9}, CropWindow{4, 4, 5, 5}, CropWindow{1, 0, 10, 2}}) {
+        for (const int tileSize : {1, 2, 4, 16}) {
+            const FrameLayout layout(Cropped(11, 9, tileSize, crop), filter);
+            const TileRect window = layout.window();
+            std::map<std::tuple<int, int, int>, int> seen;
+            std::map<std::pair<int, int>, int> interior;
+            for (int t = 0; t < layout.tileCount(); ++t) {
+                const TileRect tile = layout.Tile(t);
+                const TileRect inner = layout.InteriorOf(tile);
+                for (int y = inner.y0; y < inner.y1; ++y) {
+                    for (int x = inner.x0; x < inner.x1; ++x) ++interior[{x, y}];
+                }
+                layout.ForEachBorderPartial(tile, [&](int px, int py, int k) {
+                    EXPECT_TRUE(Contains(window, px, py));
+                    EXPECT_TRUE(layout.IsBand(px, py));
+                    EXPECT_TRUE(Contains(tile, px + NeighbourDx(k), py + NeighbourDy(k)));
+                    ++seen[{px, py, k}];
+                });
+            }
+            size_t expected = 0;
+            for (int py = window.y0; py < window.y1; ++py) {
+                for (int px = window.x0; px < window.x1; ++px) {
+                    const bool band = layout.IsBand(px, py);
+                    EXPECT_EQ(interior.count({px, py}), band ? 0u : 1u) << px << "," << py;
+                    if (!band) continue;
+                    for (int k = 0; k < kNeighbourhood; ++k) {
+                        const int qx = px + NeighbourDx(k), qy = py + NeighbourDy(k);
+                        if (qx < 0 || qy < 0 || qx >= 11 || qy >= 9) continue;
+                        ++expected;
+                        EXPECT_EQ((seen[{px, py, k}]), 1) << crop.ToText() << " tile " << tileSize
+                                                          << " " << px << "," << py << " k " << k;
+                    }
+                }
+            }
+            EXPECT_EQ(seen.size(), expected);
+            size_t interiors = 0;
+            for (const auto& [pixel, count] : interior) interiors += size_t(count);
+            EXPECT_EQ(interiors, interior.size());
+        }
+    }
+}
+
 }  // namespace
 }  // namespace rayfarm::render

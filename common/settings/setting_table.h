@@ -23,6 +23,8 @@
 // - filter sigma 0.05..4 pixels and min contribution 0..1: the command line's; the wire
 //   accepted any positive sigma and any non-negative weight.
 // - tile 1..4096 pixels: the command line's; the wire's 65,536 served nothing.
+// - crop: at least one pixel, inside the frame (render::CheckCropWindow): the command line
+//   checks it once the scene has said the frame's size, the wire against the message's own.
 namespace rayfarm::settings {
 
 // One numeric setting. Limits are inclusive.
@@ -105,6 +107,19 @@ inline constexpr Choice kFilter{"filter",
                                 {"gaussian", "box"},
                                 "gaussian",
                                 "reconstruction filter: gaussian (2-pixel support) or box"};
+
+// A window of the frame's pixels, four whole numbers X0,Y0,X1,Y1 with X1 and Y1 exclusive;
+// its limits are the frame's, so they are checked once the frame's size is known. Unset, the
+// whole frame is rendered; a scene cannot set it.
+struct Window {
+    const char* flag;
+    const char* wireField;
+    const char* help;
+};
+
+inline constexpr Window kCrop{"crop", "crop",
+                              "render only the pixels X0,Y0 to X1,Y1 of the frame (X1 and Y1 "
+                              "exclusive); each keeps the bytes it has in the whole frame"};
 
 // The integer settings, for code and tests that treat them all alike.
 inline constexpr std::array<const Setting<int>*, 6> kIntegerSettings{

@@ -39,6 +39,7 @@ TEST(SettingTable, NamesAreUniqueInEachFrontEnd) {
     for (const Setting<float>* s : kFloatSettings) add(s->flag, s->sceneKey, s->wireField);
     add(kSeed.flag, kSeed.sceneKey, kSeed.wireField);
     add(kFilter.flag, nullptr, kFilter.wireField);
+    add(kCrop.flag, nullptr, kCrop.wireField);
 }
 
 // The largest frame the limits allow stays within the 2^28-pixel budget the wire check kept
