@@ -157,6 +157,7 @@ int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
         return kExitInput;
     }
     settings = MergeSettings(flags.settings, loaded->image);
+    if (Status s = CheckMergedSettings(settings); !s.ok()) return Fail(s, kExitUsage);
     report.geometry = render::WorldGeometryStats(loaded->world);
     report.setupSeconds = setupClock.Seconds();
     const int threads =
@@ -188,6 +189,7 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
         return kExitInput;
     }
     settings = MergeSettings(flags.settings, read->image);
+    if (Status s = CheckMergedSettings(settings); !s.ok()) return Fail(s, kExitUsage);
     report.sceneCounts = read->counts;
     report.setupSeconds = setupClock.Seconds();
     // The coordinator holds the frame; local workers' threads hold tiles on this machine too.

@@ -72,7 +72,52 @@ void AddSetting(CLI::App& cmd, const settings::Setting<T>& setting, T& target) {
         ->check(InRange(setting));
 }
 
+// --crop's syntax; whether the window lies inside the frame waits for the scene's size.
+void AddCropFlag(CLI::App& cmd, std::optional<render::CropWindow>& target) {
+    cmd.add_option_function<std::string>(
+           std::string("--") + settings::kCrop.flag,
+           [&target](const std::string& text) {
+               const std::optional<std::vector<int>> v = ParseWholeNumbers(text, 4);
+               if (v) target = render::CropWindow{(*v)[0], (*v)[1], (*v)[2], (*v)[3]};
+           },
+           settings::kCrop.help)
+        ->type_name("X0,Y0,X1,Y1")
+        ->check(CLI::Validator(
+            [](std::string& input) -> std::string {
+                if (ParseWholeNumbers(input, 4)) return std::string();
+                return "Value " + input +
+                       " is not X0,Y0,X1,Y1: four whole numbers separated by commas";
+            },
+            "X0,Y0,X1,Y1"));
+}
+
 }  // namespace
+
+std::optional<std::vector<int>> ParseWholeNumbers(std::string_view text, size_t count) {
+    std::vector<int> numbers;
+    const char* at = text.data();
+    const char* end = text.data() + text.size();
+    while (numbers.size() < count) {
+        int value = 0;
+        const auto [stop, error] = std::from_chars(at, end, value);
+        if (error != std::errc() || stop == at || value < 0) return std::nullopt;
+        numbers.push_back(value);
+        at = stop;
+        if (numbers.size() < count) {
+            if (at == end || *at != ',') return std::nullopt;
+            ++at;
+        }
+    }
+    if (at != end) return std::nullopt;
+    return numbers;
+}
+
+Status CheckMergedSettings(const render::RenderSettings& settings) {
+    if (!settings.crop) return Status::Ok();
+    const Status crop = render::CheckCropWindow(*settings.crop, settings.width, settings.height);
+    if (crop.ok()) return crop;
+    return Status::Error("--" + std::string(settings::kCrop.flag) + ": " + crop.message());
+}
 
 void AddRenderSettingFlags(CLI::App& cmd, RenderSettingFlags& flags) {
     AddSceneSetting(cmd, settings::kSamplesPerAxis, flags.spp);
@@ -90,6 +135,7 @@ void AddRenderSettingFlags(CLI::App& cmd, RenderSettingFlags& flags) {
         ->check(CLI::IsMember({filters[0], filters[1]}));
     AddSetting(cmd, settings::kFilterSigma, flags.sigma);
     AddSetting(cmd, settings::kMinContribution, flags.minContribution);
+    AddCropFlag(cmd, flags.crop);
 }
 
 render::RenderSettings MergeSettings(const RenderSettingFlags& flags,
@@ -106,6 +152,7 @@ render::RenderSettings MergeSettings(const RenderSettingFlags& flags,
                                                           : render::FilterKind::kGaussian;
     s.filterSigma = flags.sigma;
     s.minContribution = flags.minContribution;
+    s.crop = flags.crop;
     return s;
 }
 

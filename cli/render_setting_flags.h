@@ -3,12 +3,15 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "common/render/settings.h"
 #include "common/scene/scene.h"
 #include "common/settings/setting_table.h"
+#include "common/util/status.h"
 
 namespace rayfarm::cli {
 
@@ -21,6 +24,7 @@ struct RenderSettingFlags {
     std::string filter = settings::kFilter.byDefault;
     float sigma = settings::kFilterSigma.byDefault;
     float minContribution = settings::kMinContribution.byDefault;
+    std::optional<render::CropWindow> crop;  // --crop X0,Y0,X1,Y1, already parsed
 };
 
 // Adds one flag per render setting to `cmd`, each with the table's name, help and limits
@@ -33,5 +37,13 @@ void AddRenderSettingFlags(CLI::App& cmd, RenderSettingFlags& flags);
 // table's default.
 render::RenderSettings MergeSettings(const RenderSettingFlags& flags,
                                      const scene::ImageSettings& scene);
+
+// What MergeSettings cannot check alone because the scene may set the frame's size: a crop
+// must lie inside the merged frame. Ok, or the error to print (it names --crop).
+Status CheckMergedSettings(const render::RenderSettings& settings);
+
+// `count` whole numbers 0 or more separated by commas, as --crop and --pixel take them
+// ("3,4"), or nothing when the text is not that.
+std::optional<std::vector<int>> ParseWholeNumbers(std::string_view text, size_t count);
 
 }  // namespace rayfarm::cli

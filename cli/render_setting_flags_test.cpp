@@ -125,5 +125,39 @@ TEST(SettingLimits, ANegativeSeedIsRefusedAndEveryUnsignedSeedAdmitted) {
     EXPECT_NE(CliError("seed", "18446744073709551616"), "");
 }
 
+TEST(CropFlag, TakesFourWholeNumbersAndRefusesAnythingElse) {
+    EXPECT_EQ(CliError("crop", "0,0,16,9"), "");
+    for (const char* bad : {"1,2,3", "1,2,3,4,5", "a,b,c,d", "1, 2,3,4", "-1,0,4,4", "1,2,3,4,"}) {
+        EXPECT_NE(CliError("crop", bad).find("is not X0,Y0,X1,Y1"), std::string::npos) << bad;
+    }
+}
+
+TEST(CropFlag, IsCheckedAgainstTheFrameTheSceneGives) {
+    CLI::App app;
+    RenderSettingFlags flags;
+    AddRenderSettingFlags(app, flags);
+    app.parse(std::vector<std::string>{"10,10,40,30", "--crop"});
+    scene::ImageSettings scene;
+    scene.width = 40;
+    scene.height = 30;
+    render::RenderSettings merged = MergeSettings(flags, scene);
+    ASSERT_TRUE(merged.crop.has_value());
+    EXPECT_EQ(*merged.crop, (render::CropWindow{10, 10, 40, 30}));
+    EXPECT_TRUE(CheckMergedSettings(merged).ok());
+    scene.width = 39;  // X1 is exclusive: 40 is one past a 39-pixel frame
+    const Status outside = CheckMergedSettings(MergeSettings(flags, scene));
+    EXPECT_NE(outside.message().find("--crop"), std::string::npos) << outside.message();
+    EXPECT_NE(outside.message().find("reaches outside"), std::string::npos) << outside.message();
+    EXPECT_TRUE(CheckMergedSettings(MergeSettings(RenderSettingFlags{}, scene)).ok());
+}
+
+TEST(CropFlag, ParseWholeNumbersReadsExactlyTheCountAsked) {
+    EXPECT_EQ(ParseWholeNumbers("3,4", 2), (std::vector<int>{3, 4}));
+    EXPECT_FALSE(ParseWholeNumbers("3,4", 1));
+    EXPECT_FALSE(ParseWholeNumbers("3", 2));
+    EXPECT_FALSE(ParseWholeNumbers("", 1));
+    EXPECT_FALSE(ParseWholeNumbers("99999999999,1", 2));  // beyond an int
+}
+
 }  // namespace
 }  // namespace rayfarm::cli

@@ -41,6 +41,15 @@ void ToProto(const render::RenderSettings& s, proto::RenderSettings* out) {
     out->set_filter_sigma(s.filterSigma);
     out->set_min_contribution(s.minContribution);
     out->set_tile_size(s.tileSize);
+    // Left absent without a crop, so that a whole frame's message, and the journal header
+    // made from it, keep the bytes they had before crops existed.
+    if (s.crop) {
+        proto::CropWindow* crop = out->mutable_crop();
+        crop->set_x0(s.crop->x0);
+        crop->set_y0(s.crop->y0);
+        crop->set_x1(s.crop->x1);
+        crop->set_y1(s.crop->y1);
+    }
 }
 
 Expected<render::RenderSettings> FromProto(const proto::RenderSettings& in) {
@@ -69,6 +78,14 @@ Expected<render::RenderSettings> FromProto(const proto::RenderSettings& in) {
     s.filterSigma = in.filter_sigma();
     s.minContribution = in.min_contribution();
     s.tileSize = in.tile_size();
+    if (in.has_crop()) {
+        const render::CropWindow crop{in.crop().x0(), in.crop().y0(), in.crop().x1(),
+                                      in.crop().y1()};
+        if (Status checked = render::CheckCropWindow(crop, s.width, s.height); !checked.ok()) {
+            return Status::Error("render settings: " + checked.message());
+        }
+        s.crop = crop;
+    }
     return s;
 }
 
@@ -79,7 +96,7 @@ bool SameSettings(const render::RenderSettings& a, const render::RenderSettings&
            std::bit_cast<uint32_t>(a.filterSigma) == std::bit_cast<uint32_t>(b.filterSigma) &&
            std::bit_cast<uint32_t>(a.minContribution) ==
                std::bit_cast<uint32_t>(b.minContribution) &&
-           a.tileSize == b.tileSize;
+           a.tileSize == b.tileSize && a.crop == b.crop;
 }
 
 void ToProto(const render::RayCounts& rays, proto::RayCounts* out) {

@@ -49,6 +49,44 @@ TEST(ConvertTest, SameSettingsSeesEveryField) {
     EXPECT_FALSE(SameSettings(s, t));
 }
 
+TEST(ConvertTest, ACropTravelsAndNoCropLeavesTheMessageAsItWas) {
+    render::RenderSettings s = OddSettings();
+    proto::RenderSettings whole;
+    ToProto(s, &whole);
+    EXPECT_FALSE(whole.has_crop());  // the journal header of a whole frame keeps its bytes
+    s.crop = render::CropWindow{3, 4, 90, 5};
+    proto::RenderSettings wire;
+    ToProto(s, &wire);
+    Expected<render::RenderSettings> back = FromProto(wire);
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    ASSERT_TRUE(back->crop.has_value());
+    EXPECT_EQ(*back->crop, *s.crop);
+    EXPECT_TRUE(SameSettings(s, *back));
+    render::RenderSettings t = s;
+    t.crop->x1 += 1;
+    EXPECT_FALSE(SameSettings(s, t));
+    t.crop.reset();
+    EXPECT_FALSE(SameSettings(s, t));
+}
+
+TEST(ConvertTest, ACropOutsideTheFrameOrEmptyIsRefused) {
+    proto::RenderSettings wire;
+    ToProto(OddSettings(), &wire);  // 97 x 31
+    for (const render::CropWindow& bad :
+         {render::CropWindow{0, 0, 98, 31}, render::CropWindow{0, 0, 97, 32},
+          render::CropWindow{5, 5, 5, 6}, render::CropWindow{-1, 0, 4, 4},
+          render::CropWindow{2, 9, 4, 3}}) {
+        proto::CropWindow* crop = wire.mutable_crop();
+        crop->set_x0(bad.x0);
+        crop->set_y0(bad.y0);
+        crop->set_x1(bad.x1);
+        crop->set_y1(bad.y1);
+        Expected<render::RenderSettings> refused = FromProto(wire);
+        ASSERT_FALSE(refused.ok()) << bad.ToText();
+        EXPECT_NE(refused.status().message().find("crop"), std::string::npos);
+    }
+}
+
 TEST(ConvertTest, SettingsOutOfRangeNameTheField) {
     proto::RenderSettings wire;
     ToProto(OddSettings(), &wire);

@@ -167,6 +167,47 @@ TEST_F(Cli, SameBytesForOneAndTwoThreadsAndAnyTile) {
     EXPECT_NE(same.out.find("identical"), std::string::npos);
 }
 
+// --crop: the window of the whole image, on the farm too, with the crop in the metadata; a
+// window outside the frame the scene gives (32x24) or an empty one is refused before the work.
+TEST_F(Cli, ACropIsTheWindowOfTheWholeImageAndABadOneIsRefused) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("whole.exr") + " -q").exitCode, 0);
+    CommandResult here =
+        Rayfarm("render " + scene + " -o " + Path("here.exr") + " -q --crop 5,3,17,11 --tile 4");
+    ASSERT_EQ(here.exitCode, 0) << here.err;
+    CommandResult farm =
+        Rayfarm("render " + scene + " -o " + Path("farm.exr") + " -q --crop 5,3,17,11 --workers 2");
+    ASSERT_EQ(farm.exitCode, 0) << farm.err;
+    auto whole = rayfarm::image::ReadImage(Path("whole.exr"));
+    ASSERT_TRUE(whole.ok()) << whole.status().message();
+    for (const char* name : {"here.exr", "farm.exr"}) {
+        auto part = rayfarm::image::ReadImage(Path(name));
+        ASSERT_TRUE(part.ok()) << part.status().message();
+        ASSERT_EQ(part->width, 12);
+        ASSERT_EQ(part->height, 8);
+        for (int y = 0; y < 8; ++y) {
+            for (int x = 0; x < 12; ++x) {
+                ASSERT_EQ(part->at(x, y), whole->at(x + 5, y + 3)) << name << " " << x << "," << y;
+            }
+        }
+    }
+    auto metadata = rayfarm::image::ReadMetadata(Path("here.exr"));
+    ASSERT_TRUE(metadata.ok()) << metadata.status().message();
+    EXPECT_NE(metadata->at("rayfarm:settings").find("crop=5,3,17,11"), std::string::npos);
+
+    for (const char* bad : {"0,0,33,24", "0,0,32,25", "4,4,4,8"}) {
+        CommandResult refused =
+            Rayfarm("render " + scene + " -o " + Path("bad.png") + " --crop " + bad);
+        EXPECT_EQ(refused.exitCode, 2) << bad;
+        EXPECT_NE(refused.err.find("--crop"), std::string::npos) << refused.err;
+        EXPECT_NE(refused.err.find("32x24"), std::string::npos) << refused.err;
+        EXPECT_FALSE(fs::exists(Path("bad.png")));
+    }
+    CommandResult syntax = Rayfarm("render " + scene + " -o " + Path("bad.png") + " --crop 1,2,3");
+    EXPECT_EQ(syntax.exitCode, 2);
+    EXPECT_NE(syntax.err.find("X0,Y0,X1,Y1"), std::string::npos) << syntax.err;
+}
+
 // A farm may mix machines with and without AVX: the BVH node test must give the same bytes
 // either way. The showcase has a mesh, spheres, planes, mirrors, glass and soft shadows.
 TEST_F(Cli, SameBytesWithSseAndAvxNodeTests) {
