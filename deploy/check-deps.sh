@@ -8,9 +8,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# The Slurm test (tests/slurm/) starts the daemons and drives them with the client commands.
+# The Slurm test (tests/slurm/) starts the daemons and drives them with the client commands; the
+# dashboard's browser test (tests/web/) drives Chromium through chromedriver from Python.
 commands=(bash sh make cmake ninja c++ clang++-14 clang-format-14 pkg-config protoc readelf gnuplot idiff sqlite3
-          munged slurmctld slurmd sbatch srun sinfo squeue scontrol scancel "$@")
+          munged slurmctld slurmd sbatch srun sinfo squeue scontrol scancel chromium chromedriver python3
+          "$@")
 
 mapfile -t listed < <(bash deploy/install-deps.sh --list)
 # The list and everything it pulls in (Depends and Pre-Depends, recursively).

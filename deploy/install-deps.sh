@@ -26,6 +26,7 @@ packages=(
     clang-format-14 clang-tidy-14          # the format check (a test) and make tidy
     llvm-14                                # llvm-symbolizer: sanitizer reports name the lines
     slurmctld slurmd slurm-client munge    # a one-node Slurm the deploy test starts (deploy/slurm/)
+    chromium chromium-driver python3       # the dashboard's browser test (web/, ctest -L web)
 )
 
 if [ "${1:-}" = "--list" ]; then
