@@ -36,6 +36,7 @@
         lastEventId: 0,
         events: null,
         reconnectDelayMs: 1000,
+        failing: false,  // the last request failed: the header says so
         // Time from navigation start to the first jobs table on screen (performance.now):
         // what the 5,000-job measurement reads.
         firstJobsRenderMs: null,
@@ -68,7 +69,12 @@
         }
         // EventSource cannot send a header: the cookie carries the token for /api/events. Strict
         // so that no other site's page sends it along; no Max-Age, so it ends with the session.
-        document.cookie = `${kTokenCookie}=${encodeURIComponent(token)}; path=/; SameSite=Strict`;
+        // The service compares the cookie's value as it is: sent raw when every character may
+        // stand in a cookie (RFC 6265's cookie-octet; tokens are hex or base64), else encoded,
+        // and then only the header (every request but the event stream) carries it.
+        const cookieSafe = /^[\x21\x23-\x2B\x2D-\x3A\x3C-\x5B\x5D-\x7E]+$/.test(token);
+        const value = cookieSafe ? token : encodeURIComponent(token);
+        document.cookie = `${kTokenCookie}=${value}; path=/; SameSite=Strict`;
     }
 
     // One question at a time: the requests that meet a 401 together wait for the same answer.
@@ -113,6 +119,10 @@
                 }
                 throw new ApiError(response.status, message);
             }
+            if (view.failing) {
+                view.failing = false;
+                showEventsState();
+            }
             return as === "blob" ? response.blob() : response.json();
         }
         throw new ApiError(401, "the service refused the token");
@@ -151,9 +161,18 @@
         return trigger;
     }
 
+    // Shown in the header until a request succeeds again. A warning, not an error, in the
+    // console: a service restarting is not the page's fault.
     function report(error) {
         console.warn("rayfarm dashboard:", error);
+        view.failing = true;
         setConnection(`The service answered: ${error.message}`, "lost");
+    }
+
+    function showEventsState() {
+        const source = view.events;
+        if (source && source.readyState === EventSource.OPEN) setConnection("Live", "live");
+        else setConnection("Reconnecting…", "lost");
     }
 
     // ---- Formatting --------------------------------------------------------------------------
@@ -366,7 +385,8 @@
         const parts = [];
         if (settings.width && settings.height) parts.push(`${settings.width}×${settings.height}`);
         if (settings.spp) parts.push(`${settings.spp} spp`);
-        if (settings["tile-size"]) parts.push(`tiles of ${settings["tile-size"]}`);
+        const tile = settings.tile || settings["tile-size"];
+        if (tile) parts.push(`tiles of ${tile}`);
         if (settings.seed !== undefined) parts.push(`seed ${settings.seed}`);
         return parts.length ? parts.join(", ") : "—";
     }
@@ -517,7 +537,9 @@
         try {
             const job = await api(`/api/jobs/${id}/${action}`, request);
             setText(message, `Job ${id}: ${action === "priority" ? `priority ${job.priority}` : job.state}.`);
-            if (view.selectedId === id) renderDetail({ ...job, history: view.selectedJob?.history });
+            // The answer is the job without its settings and history: keep those until the
+            // next read.
+            if (view.selectedId === id) renderDetail({ ...view.selectedJob, ...job });
             refreshDetail();
             refreshJobs();
         } catch (error) {
@@ -662,7 +684,7 @@
         view.events = source;
         let hadError = false;
         source.addEventListener("open", () => {
-            setConnection("Live", "live");
+            if (!view.failing) setConnection("Live", "live");
             view.reconnectDelayMs = 1000;
             // What happened while the connection was down is read again, not trusted to the
             // events: the service keeps only so many.
@@ -729,7 +751,11 @@
             refreshWorkers();
             const anyActive = [...view.jobsById.values()].some((job) => !kFinalStates.has(job.state));
             if (anyActive) refreshJobs();
-            if (view.selectedJob && !kFinalStates.has(view.selectedJob.state)) refreshDetail();
+            if (view.selectedJob && !kFinalStates.has(view.selectedJob.state)) {
+                refreshDetail();
+                // Without events the preview has no tile to wait for: read it on the clock.
+                if (!view.events || view.events.readyState !== EventSource.OPEN) refreshPreview();
+            }
         }, kPollMs);
     }
 
