@@ -5,7 +5,8 @@
 
 namespace rayfarm::service {
 
-FarmStatusBoard::FarmStatusBoard(size_t keptEvents) : keptEvents_(std::max<size_t>(keptEvents, 1)) {}
+FarmStatusBoard::FarmStatusBoard(size_t keptEvents)
+    : keptEvents_(std::max<size_t>(keptEvents, 1)) {}
 
 void FarmStatusBoard::Publish(FarmStatus status) {
     std::lock_guard lock(mutex_);

@@ -27,11 +27,11 @@ struct WorkerStatus {
     // "working" (holds a copy), "idle", and for the ones kept after they went: "left",
     // "dead", "revoked", "blocked"; "refused" for a connection turned away at hello.
     std::string state;
-    std::string reason;          // why it is blocked, revoked or refused; empty otherwise
-    std::optional<JobId> job;    // the job of the copy it got last, while it is working
-    int64_t tiles = 0;           // results of it accepted, every job
-    double tilesPerSecond = 0;   // accepted tiles over the time it has been connected
-    double raysPerSecond = 0;    // rays of its accepted tiles over the same time
+    std::string reason;         // why it is blocked, revoked or refused; empty otherwise
+    std::optional<JobId> job;   // the job of the copy it got last, while it is working
+    int64_t tiles = 0;          // results of it accepted, every job
+    double tilesPerSecond = 0;  // accepted tiles over the time it has been connected
+    double raysPerSecond = 0;   // rays of its accepted tiles over the same time
     double secondsSinceHeard = 0;
     bool operator==(const WorkerStatus&) const = default;
 };
@@ -54,7 +54,7 @@ struct FarmStatus {
     int workersAlive = 0;
     double tilesPerSecond = 0;  // the whole farm, recent pace
     double raysPerSecond = 0;
-    int64_t tilesAccepted = 0;  // since the service started
+    int64_t tilesAccepted = 0;   // since the service started
     uint64_t bytesReceived = 0;  // message payload bytes from workers
     uint64_t bytesSent = 0;
     double uptimeSeconds = 0;
