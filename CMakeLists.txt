@@ -57,6 +57,10 @@ find_package(ZLIB REQUIRED)  # the journal's record checksums (CRC-32)
 find_package(Threads REQUIRED)
 find_package(SQLite3 REQUIRED)  # the service's state (service/): CMake's module, SQLite::SQLite3
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)  # the service's blob hashes (SHA-256)
+# The service's HTTP API and its client verbs (api/, cli/). Debian builds cpp-httplib as a
+# library and ships no CMake config, only its pkg-config file (which carries the defines its
+# header must be compiled with, to match the library's layout).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # One warning list for every target of ours.
 add_library(rayfarm_warnings INTERFACE)

@@ -15,6 +15,7 @@ packages=(
     zlib1g-dev                             # the farm journal's checksums (CRC-32)
     libsqlite3-dev sqlite3                 # the service's state (service/); the tool checks it in a test
     libsodium-dev                          # SHA-256 names of the service's blobs
+    libcpp-httplib-dev                     # the service's HTTP API and the client verbs (api/)
     libgtest-dev libgmock-dev              # unit and integration tests
     libbenchmark-dev                       # bench/
     libcli11-dev                           # argument parsing
