@@ -1,0 +1,69 @@
+#include "api/settings_json.h"
+
+#include <gtest/gtest.h>
+
+#include "common/farm/convert.h"
+
+namespace rayfarm::api {
+namespace {
+
+TEST(SettingsJson, RoundTripsEverySettingBitForBit) {
+    render::RenderSettings s;
+    s.width = 33;
+    s.height = 17;
+    s.samplesPerAxis = 3;
+    s.seed = 18446744073709551615ull;
+    s.maxDepth = 5;
+    s.lightSamples = 7;
+    s.filter = render::FilterKind::kBox;
+    s.filterSigma = 0.3f;
+    s.minContribution = 0.01f;
+    s.tileSize = 9;
+    const nlohmann::json json = nlohmann::json::parse(SettingsToJson(s).dump());
+    Expected<render::RenderSettings> back = SettingsFromJson(json);
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    EXPECT_TRUE(farm::SameSettings(s, *back));
+    EXPECT_EQ(json.at("tile"), 9);
+    EXPECT_EQ(json.at("max-depth"), 5);
+}
+
+TEST(SettingsJson, AbsentKeysTakeTheScenesValueThenTheDefault) {
+    scene::ImageSettings scene;
+    scene.width = 100;
+    scene.samples = 2;
+    Expected<render::RenderSettings> s = SettingsFromJson(nlohmann::json{{"width", 50}}, scene);
+    ASSERT_TRUE(s.ok());
+    EXPECT_EQ(s->width, 50);                                // the request wins
+    EXPECT_EQ(s->samplesPerAxis, 2);                        // then the scene
+    EXPECT_EQ(s->height, render::RenderSettings{}.height);  // then the table
+}
+
+TEST(SettingsJson, RefusalsNameTheKey) {
+    auto refused = [](const nlohmann::json& json) {
+        Expected<render::RenderSettings> s = SettingsFromJson(json);
+        return s.ok() ? std::string() : s.status().message();
+    };
+    EXPECT_NE(refused({{"spp", 0}}).find("\"spp\""), std::string::npos);
+    EXPECT_NE(refused({{"spp", 65}}).find("1..64"), std::string::npos);
+    EXPECT_NE(refused({{"width", 1.5}}).find("\"width\" must be an integer"), std::string::npos);
+    EXPECT_NE(refused({{"width", 99999999999}}).find("\"width\""), std::string::npos);
+    EXPECT_NE(refused({{"sigma", 9}}).find("\"sigma\""), std::string::npos);
+    EXPECT_NE(refused({{"filter", "tent"}}).find("\"filter\""), std::string::npos);
+    EXPECT_NE(refused({{"seed", -1}}).find("\"seed\""), std::string::npos);
+    EXPECT_NE(refused({{"samples", 4}}).find("not a render setting"), std::string::npos);
+    EXPECT_NE(refused(nlohmann::json::array()).find("object"), std::string::npos);
+    EXPECT_NE(refused({{"tile", 8}, {"tile-size", 8}}).find("same setting"), std::string::npos);
+}
+
+TEST(SettingsJson, TakesTheSeedAsADecimalStringAndTileSizeAsTile) {
+    Expected<render::RenderSettings> s =
+        SettingsFromJson({{"seed", "18446744073709551615"}, {"tile-size", 12}});
+    ASSERT_TRUE(s.ok()) << s.status().message();
+    EXPECT_EQ(s->seed, 18446744073709551615ull);
+    EXPECT_EQ(s->tileSize, 12);
+    EXPECT_FALSE(SettingsFromJson({{"seed", "18446744073709551616"}}).ok());
+    EXPECT_FALSE(SettingsFromJson({{"seed", "12x"}}).ok());
+}
+
+}  // namespace
+}  // namespace rayfarm::api
