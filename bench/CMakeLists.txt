@@ -37,3 +37,11 @@ add_executable(rayfarm-bench-coordinator coordinator_ceiling.cpp)
 target_link_libraries(rayfarm-bench-coordinator PRIVATE rayfarm::coordinator rayfarm::farm
                       rayfarm::render cppzmq CLI11::CLI11 rayfarm::warnings)
 set_source_files_properties(coordinator_ceiling.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+
+# The HTTP API's pace (api/http_api.h): GET /api/jobs?limit=100 with 5,000 jobs in the store
+# (requests/s) and POST /api/jobs (jobs/s), through a real client on 127.0.0.1.
+add_executable(rayfarm-bench-api api_bench.cpp)
+target_link_libraries(rayfarm-bench-api PRIVATE rayfarm::api PkgConfig::HTTPLIB CLI11::CLI11
+                      rayfarm::warnings)
+target_compile_definitions(rayfarm-bench-api PRIVATE RAYFARM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_source_files_properties(api_bench.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)

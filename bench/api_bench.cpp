@@ -1,0 +1,112 @@
+// The HTTP API's pace (api/http_api.h), measured from outside through a real client on
+// 127.0.0.1 with keep-alive, as a dashboard or a script would see it:
+//   - GET /api/jobs?limit=100 with 5,000 jobs in the store: requests a second;
+//   - POST /api/jobs (the scene's blobs already stored, so each is checked, parsed and
+//     inserted): jobs a second the service accepts.
+// The store is in memory. build/bin/rayfarm-bench-api
+// [--jobs N] [--seconds S]. Numbers go to stdout, one line each.
+#include <httplib.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "api/http_api.h"
+#include "api/settings_json.h"
+#include "api/stored_settings.h"
+#include "service/blob_hash.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string ReadFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+int Run(int jobs, double seconds) {
+    using namespace rayfarm;
+    Expected<service::JobStore> store = service::JobStore::OpenInMemory();
+    if (!store.ok()) return std::fprintf(stderr, "%s\n", store.status().message().c_str()), 1;
+    const std::string scene = ReadFile(std::string(RAYFARM_SOURCE_DIR) + "/scenes/showcase.sdl");
+    const std::string hash = service::BlobHash(scene);
+    if (!store->PutBlob(scene).ok()) return 1;
+    render::RenderSettings settings;
+    service::NewJob job;
+    job.owner = "bench";
+    job.settings = api::EncodeStoredSettings(settings);
+    job.bundle = {"showcase.sdl", "sdl", {{"showcase.sdl", hash}}};
+    job.tileCount = 300;
+    for (int i = 0; i < jobs; ++i) {
+        job.name = "job " + std::to_string(i);
+        if (!store->CreateJob(job).ok()) return 1;
+    }
+    service::FarmStatusBoard board;
+    api::HttpApiOptions options;
+    options.port = 0;
+    api::HttpApi server(*store, board, options, nullptr);
+    if (Status s = server.Start(); !s.ok())
+        return std::fprintf(stderr, "%s\n", s.message().c_str()), 1;
+    httplib::Client client("127.0.0.1", server.Port());
+    client.set_keep_alive(true);
+
+    int requests = 0;
+    size_t bytes = 0;
+    const auto listStart = Clock::now();
+    while (std::chrono::duration<double>(Clock::now() - listStart).count() < seconds) {
+        httplib::Result r = client.Get("/api/jobs?limit=100&after=2000");
+        if (!r || r->status != 200) return std::fprintf(stderr, "list failed\n"), 1;
+        bytes += r->body.size();
+        ++requests;
+    }
+    const double listSeconds = std::chrono::duration<double>(Clock::now() - listStart).count();
+    std::printf("GET /api/jobs?limit=100 with %d jobs: %.0f requests/s (%.2f ms each, %zu bytes)\n",
+                jobs, requests / listSeconds, 1000 * listSeconds / requests, bytes / requests);
+
+    const nlohmann::json body = {{"name", "bench"},
+                                 {"owner", "bench"},
+                                 {"settings", api::SettingsToJson(settings)},
+                                 {"bundle",
+                                  {{"mainFile", "showcase.sdl"},
+                                   {"format", "sdl"},
+                                   {"files", {{{"name", "showcase.sdl"}, {"hash", hash}}}}}}};
+    const std::string text = body.dump();
+    int created = 0;
+    const auto submitStart = Clock::now();
+    while (std::chrono::duration<double>(Clock::now() - submitStart).count() < seconds) {
+        httplib::Result r = client.Post("/api/jobs", text, "application/json");
+        if (!r || r->status != 201) return std::fprintf(stderr, "submit failed\n"), 1;
+        ++created;
+    }
+    const double submitSeconds = std::chrono::duration<double>(Clock::now() - submitStart).count();
+    std::printf("POST /api/jobs (scenes/showcase.sdl, blobs stored): %.0f jobs/s (%.2f ms each)\n",
+                created / submitSeconds, 1000 * submitSeconds / created);
+    server.Stop();
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"rayfarm-bench-api: requests a second of the service's HTTP API"};
+    int jobs = 5000;
+    double seconds = 3;
+    app.add_option("--jobs", jobs, "jobs in the store before the list is timed")
+        ->capture_default_str();
+    app.add_option("--seconds", seconds, "seconds each measurement runs")->capture_default_str();
+    try {
+        app.parse(argc, argv);
+        return Run(jobs, seconds);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rayfarm-bench-api: %s\n", e.what());
+        return 1;
+    }
+}
