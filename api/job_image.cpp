@@ -37,7 +37,7 @@ Status AddRecordedTiles(service::JobStore& store, service::JobId id, render::Ass
 Expected<image::Image> AssemblePreview(service::JobStore& store, service::JobId id,
                                        const render::RenderSettings& settings) {
     const render::Filter filter(settings.filter, settings.samplesPerAxis, settings.filterSigma);
-    const render::FrameLayout layout(settings.width, settings.height, settings.tileSize, filter);
+    const render::FrameLayout layout(settings, filter);
     render::Assembler assembler(layout, filter);
     RAYFARM_RETURN_IF_ERROR(AddRecordedTiles(store, id, assembler));
     return assembler.Preview(Color(kPreviewPendingGrey));
@@ -46,7 +46,7 @@ Expected<image::Image> AssemblePreview(service::JobStore& store, service::JobId 
 Expected<image::Image> AssembleFinalImage(service::JobStore& store, service::JobId id,
                                           const render::RenderSettings& settings) {
     const render::Filter filter(settings.filter, settings.samplesPerAxis, settings.filterSigma);
-    const render::FrameLayout layout(settings.width, settings.height, settings.tileSize, filter);
+    const render::FrameLayout layout(settings, filter);
     render::Assembler assembler(layout, filter);
     RAYFARM_RETURN_IF_ERROR(AddRecordedTiles(store, id, assembler));
     if (!assembler.Complete()) {

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "common/farm/convert.h"
@@ -76,7 +77,28 @@ bool IsKnownKey(const std::string& key) {
     for (const settings::Setting<float>* s : settings::kFloatSettings) {
         if (key == s->flag) return true;
     }
-    return key == settings::kSeed.flag || key == settings::kFilter.flag || key == kTileSizeAlias;
+    return key == settings::kSeed.flag || key == settings::kFilter.flag ||
+           key == settings::kCrop.flag || key == kTileSizeAlias;
+}
+
+// [x0, y0, x1, y1] or null (the whole frame); the frame's bounds are FromProto's check.
+Expected<std::optional<render::CropWindow>> CropSetting(const nlohmann::json& json) {
+    auto it = json.find(settings::kCrop.flag);
+    if (it == json.end() || it->is_null()) return std::optional<render::CropWindow>();
+    const Status refused =
+        KeyError(settings::kCrop.flag, "must be [x0, y0, x1, y1] (x1 and y1 exclusive) or null");
+    if (!it->is_array() || it->size() != 4) return refused;
+    int corners[4];
+    for (size_t i = 0; i < 4; ++i) {
+        const nlohmann::json& v = (*it)[i];
+        if (!v.is_number_integer() ||
+            (v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(settings::kWidth.max)) ||
+            v.get<int64_t>() < 0 || v.get<int64_t>() > settings::kWidth.max) {
+            return refused;
+        }
+        corners[i] = int(v.get<int64_t>());
+    }
+    return std::optional(render::CropWindow{corners[0], corners[1], corners[2], corners[3]});
 }
 
 }  // namespace
@@ -94,6 +116,8 @@ nlohmann::json SettingsToJson(const render::RenderSettings& s) {
     json[settings::kFilterSigma.flag] = s.filterSigma;
     json[settings::kMinContribution.flag] = s.minContribution;
     json[settings::kTileSize.flag] = s.tileSize;
+    json[settings::kCrop.flag] =
+        s.crop ? nlohmann::json{s.crop->x0, s.crop->y0, s.crop->x1, s.crop->y1} : nlohmann::json();
     return json;
 }
 
@@ -104,7 +128,7 @@ Expected<render::RenderSettings> SettingsFromJson(const nlohmann::json& json,
         if (!IsKnownKey(key)) {
             return KeyError(key,
                             "is not a render setting (width, height, spp, seed, max-depth, "
-                            "light-samples, filter, sigma, min-contribution, tile)");
+                            "light-samples, filter, sigma, min-contribution, tile, crop)");
         }
     }
     if (json.contains(settings::kTileSize.flag) && json.contains(kTileSizeAlias)) {
@@ -138,6 +162,8 @@ Expected<render::RenderSettings> SettingsFromJson(const nlohmann::json& json,
     Expected<float> minContribution =
         FloatSetting(json, settings::kMinContribution, s.minContribution);
     if (!minContribution.ok()) return minContribution.status();
+    Expected<std::optional<render::CropWindow>> crop = CropSetting(json);
+    if (!crop.ok()) return crop.status();
     if (auto it = json.find(settings::kFilter.flag); it != json.end()) {
         const bool known = it->is_string() &&
                            (*it == settings::kFilter.names[0] || *it == settings::kFilter.names[1]);
@@ -154,6 +180,7 @@ Expected<render::RenderSettings> SettingsFromJson(const nlohmann::json& json,
     s.seed = *seed;
     s.filterSigma = *sigma;
     s.minContribution = *minContribution;
+    s.crop = *crop;
     // The wire's own check, so the API never stores settings a worker would refuse.
     proto::RenderSettings wire;
     farm::ToProto(s, &wire);

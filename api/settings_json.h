@@ -11,7 +11,8 @@ namespace rayfarm::api {
 // Render settings as JSON, keyed by the setting table's flag names (common/settings/
 // setting_table.h): {"width": 640, "height": 480, "spp": 4, "seed": 0, "max-depth": 8,
 // "light-samples": 1, "filter": "gaussian", "sigma": 0.5, "min-contribution": 0.001953125,
-// "tile": 32}. What the API's jobs carry and `rayfarm submit` sends.
+// "tile": 32, "crop": null}; "crop" is [x0, y0, x1, y1] (x1, y1 exclusive) or null for the whole
+// frame. What the API's jobs carry and `rayfarm submit` sends.
 nlohmann::json SettingsToJson(const render::RenderSettings& settings);
 
 // The settings a JSON object asks for. A key that is absent takes the scene's value (for the

@@ -19,12 +19,15 @@ TEST(SettingsJson, RoundTripsEverySettingBitForBit) {
     s.filterSigma = 0.3f;
     s.minContribution = 0.01f;
     s.tileSize = 9;
+    s.crop = render::CropWindow{1, 2, 30, 15};
     const nlohmann::json json = nlohmann::json::parse(SettingsToJson(s).dump());
     Expected<render::RenderSettings> back = SettingsFromJson(json);
     ASSERT_TRUE(back.ok()) << back.status().message();
     EXPECT_TRUE(farm::SameSettings(s, *back));
     EXPECT_EQ(json.at("tile"), 9);
     EXPECT_EQ(json.at("max-depth"), 5);
+    EXPECT_EQ(json.at("crop"), (nlohmann::json{1, 2, 30, 15}));
+    EXPECT_TRUE(SettingsToJson(render::RenderSettings{}).at("crop").is_null());
 }
 
 TEST(SettingsJson, AbsentKeysTakeTheScenesValueThenTheDefault) {
@@ -53,6 +56,8 @@ TEST(SettingsJson, RefusalsNameTheKey) {
     EXPECT_NE(refused({{"samples", 4}}).find("not a render setting"), std::string::npos);
     EXPECT_NE(refused(nlohmann::json::array()).find("object"), std::string::npos);
     EXPECT_NE(refused({{"tile", 8}, {"tile-size", 8}}).find("same setting"), std::string::npos);
+    EXPECT_NE(refused({{"crop", {1, 2, 3}}}).find("\"crop\""), std::string::npos);
+    EXPECT_NE(refused({{"crop", {0, 0, 700, 10}}}).find("crop"), std::string::npos);  // > width
 }
 
 TEST(SettingsJson, TakesTheSeedAsADecimalStringAndTileSizeAsTile) {

@@ -152,7 +152,7 @@ CheckedSubmission CheckSubmission(const nlohmann::json& body, service::JobStore&
         settingsJson != body.end() ? *settingsJson : nlohmann::json::object(), parsed->image);
     if (!settings.ok()) return Refuse(400, settings.status().message());
     const render::Filter filter(settings->filter, settings->samplesPerAxis, settings->filterSigma);
-    const render::FrameLayout layout(settings->width, settings->height, settings->tileSize, filter);
+    const render::FrameLayout layout(*settings, filter);
 
     CheckedSubmission accepted;
     accepted.job = service::NewJob{};
