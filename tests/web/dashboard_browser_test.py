@@ -285,6 +285,41 @@ def submit_many(service, count):
     return time.monotonic() - started
 
 
+def check_controls(browser, service, job_id):
+    """Every control of the page on a queued job, each seen through the API and on the page."""
+    select = webdriver.wait_until(
+        lambda: browser.find(f'#jobs-body tr[data-job-id="{job_id}"] .job-select'), 10,
+        f"job {job_id}'s row")
+    browser.click(select)
+    webdriver.wait_until(lambda: browser.script(
+        "const p = document.getElementById('preview');"
+        "return p.getAttribute('src') && p.complete && p.naturalWidth") == 32, 10,
+        "the queued job's preview, 32 pixels wide")
+    row_cell = ("return document.querySelector("
+                f"'#jobs-body tr[data-job-id=\"{job_id}\"] .job-' + arguments[0]).textContent")
+    click_when_enabled(browser, "#pause-job", "pause")
+    webdriver.wait_until(lambda: service.job(job_id)["state"] == "paused", 10, "paused (API)")
+    webdriver.wait_until(lambda: browser.script(row_cell, "state") == "paused", 10,
+                         "paused (the page's row)")
+    click_when_enabled(browser, "#resume-job", "resume")
+    webdriver.wait_until(lambda: service.job(job_id)["state"] == "queued", 10, "queued (API)")
+    field = browser.find("#priority-input")
+    browser._call("POST", browser._s(f"/element/{field}/clear"), {})
+    browser._call("POST", browser._s(f"/element/{field}/value"), {"text": "42"})
+    browser.click(browser.find("#set-priority"))
+    webdriver.wait_until(lambda: service.job(job_id)["priority"] == 42, 10, "priority 42 (API)")
+    webdriver.wait_until(lambda: browser.script(row_cell, "priority") == "42", 10,
+                         "priority 42 (the page's row)")
+    click_when_enabled(browser, "#cancel-job", "cancel")
+    webdriver.wait_until(lambda: browser.script(
+        "return document.getElementById('cancel-dialog').open"), 5, "the confirmation")
+    browser.click(browser.find("#confirm-cancel"))
+    webdriver.wait_until(lambda: service.job(job_id)["state"] == "canceled", 10, "canceled (API)")
+    webdriver.wait_until(lambda: not browser.enabled(browser.find("#pause-job")), 10,
+                         "pause disabled for a canceled job")
+    say(f"pause, resume, priority and cancel of job {job_id} from the page, seen by the API")
+
+
 def scenario_many_jobs(args, work, processes):
     service = Service(args.rayfarm, args.worker, work, processes)
     seconds = submit_many(service, args.jobs)
@@ -321,6 +356,8 @@ def scenario_many_jobs(args, work, processes):
             "load 0", 10, "the oldest job first")
         if best >= 1000:
             raise Failure(f"the page took {best:.0f} ms to list jobs among {args.jobs}")
+        check_controls(browser, service, browser.script(
+            "return Number(document.querySelector('#jobs-body tr').dataset.jobId)"))
     finally:
         browser.close()
     return 0
@@ -334,9 +371,13 @@ def main():
     parser.add_argument("scene")
     parser.add_argument("--screenshot", help="write a PNG of the page during the render")
     parser.add_argument("--jobs", type=int, default=5000)
-    parser.add_argument("--deadline", type=int, default=280,
-                        help="seconds before the test stops everything and fails")
+    parser.add_argument("--deadline", type=int,
+                        help="seconds before the test stops everything and fails (default: "
+                             "280 for render; 540 for many-jobs, whose submissions took 150 s "
+                             "on a busy two-core machine)")
     args = parser.parse_args()
+    if args.deadline is None:
+        args.deadline = 280 if args.scenario == "render" else 540
 
     if webdriver.find_browser() is None:
         print("dashboard test: SKIPPED: chromium and chromedriver are not installed "

@@ -357,6 +357,7 @@
         setText($("detail-id"), id);
         setText($("detail-name"), view.jobsById.get(id)?.name || "");
         setText($("action-message"), "");
+        delete $("priority-input").dataset.shown;
         clearPreview();
         refreshDetail();
         refreshPreview();
@@ -421,7 +422,14 @@
         const priorityInput = $("priority-input");
         priorityInput.disabled = kFinalStates.has(job.state);
         $("set-priority").disabled = kFinalStates.has(job.state);
-        if (document.activeElement !== priorityInput) priorityInput.value = String(job.priority);
+        // A value the user has typed stays until they set it or pick another job; otherwise
+        // the field follows the job's priority.
+        const edited = priorityInput.dataset.shown !== undefined &&
+                       priorityInput.value !== priorityInput.dataset.shown;
+        if (!edited) {
+            priorityInput.value = String(job.priority);
+            priorityInput.dataset.shown = priorityInput.value;
+        }
 
         renderContribution(job);
         renderHistory(job.history || []);
@@ -537,6 +545,7 @@
         try {
             const job = await api(`/api/jobs/${id}/${action}`, request);
             setText(message, `Job ${id}: ${action === "priority" ? `priority ${job.priority}` : job.state}.`);
+            if (action === "priority") delete $("priority-input").dataset.shown;
             // The answer is the job without its settings and history: keep those until the
             // next read.
             if (view.selectedId === id) renderDetail({ ...view.selectedJob, ...job });
