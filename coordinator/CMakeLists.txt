@@ -5,7 +5,8 @@ list(FILTER coordinator_sources EXCLUDE REGEX "_test\\.cpp$")
 add_library(rayfarm_coordinator STATIC ${coordinator_sources})
 target_include_directories(rayfarm_coordinator PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rayfarm_coordinator PUBLIC rayfarm::farm rayfarm::net rayfarm::render
-                      rayfarm::scene rayfarm::image rayfarm::util PRIVATE rayfarm::warnings)
+                      rayfarm::scene rayfarm::image rayfarm::service rayfarm::util
+                      PRIVATE rayfarm::warnings)
 add_library(rayfarm::coordinator ALIAS rayfarm_coordinator)
 target_link_libraries(rayfarm_coordinator PRIVATE ZLIB::ZLIB)
 

@@ -61,59 +61,75 @@ TileBookRules RulesOf(const FarmOptions& options, const render::RenderSettings& 
 
 Coordinator::Coordinator(const farm::SceneBundle& bundle, const render::RenderSettings& settings,
                          const FarmOptions& options)
-    : bundle_(bundle),
-      settings_(settings),
-      options_(options),
-      filter_(settings.filter, settings.samplesPerAxis, settings.filterSigma),
-      layout_(settings, filter_),
-      assembler_(layout_, filter_),
-      renderId_(NewRenderId()),
+    : options_(options),
       board_([] { return net::Clock::now(); }),
-      book_(board_.Add(renderId_, layout_.tileCount(), RulesOf(options, settings))),
       router_(context_, zmq::socket_type::router),
-      ownRenderer_(bundle, settings),
       progress_(options.progressBar, stderr) {
-    book_.SetDealOrder(render::SpreadTileOrder(layout_.tilesX(), layout_.tilesY()));
+    // Lent, not owned: the caller's bundle outlives the render.
+    only_ = &AddJob(std::shared_ptr<const farm::SceneBundle>(&bundle, [](const auto*) {}), settings,
+                    NewRenderId(), 0);
+}
+
+Coordinator::Coordinator(const FarmOptions& options, ServiceLink link)
+    : options_(options),
+      service_(std::move(link)),
+      board_([] { return net::Clock::now(); }),
+      router_(context_, zmq::socket_type::router),
+      progress_(false, stderr) {}
+
+RenderJob& Coordinator::AddJob(std::shared_ptr<const farm::SceneBundle> bundle,
+                               const render::RenderSettings& settings, uint64_t renderId,
+                               int priority) {
+    auto job = std::make_unique<RenderJob>(std::move(bundle), settings, renderId, board_,
+                                           RulesOf(options_, settings), priority);
+    RenderJob& added = *job;
+    jobs_[renderId] = std::move(job);
+    return added;
+}
+
+RenderJob* Coordinator::FindJob(uint64_t renderId) {
+    auto it = jobs_.find(renderId);
+    return it == jobs_.end() ? nullptr : it->second.get();
+}
+
+RenderJob* Coordinator::JobWithBundle(const std::string& hash) {
+    for (auto& [id, job] : jobs_) {
+        if (job->bundleHash == hash) return job.get();
+    }
+    return nullptr;
 }
 
 Status Coordinator::Start() {
-    bundleHash_ = farm::BundleHash(bundle_);
-    farm::ToProto(bundle_, bundleHash_, bundleMessage_.mutable_bundle());
-    farm::ToProto(settings_, &settingsMessage_);
-    RAYFARM_RETURN_IF_ERROR(PrepareResultCheck());
-    // Nothing a worker sends is bigger than its largest tile's result: a frame that claims
-    // more is dropped with its connection before libzmq allocates it.
-    net::ConfigureSocket(router_, farm::LargestWorkerMessageBytes(settings_));
+    if (only_) {
+        RAYFARM_RETURN_IF_ERROR(Prepare(*only_));
+        // Nothing a worker sends is bigger than its largest tile's result: a frame that claims
+        // more is dropped with its connection before libzmq allocates it.
+        net::ConfigureSocket(router_, farm::LargestWorkerMessageBytes(only_->settings));
+    } else {
+        net::ConfigureSocket(router_, service_->rules.maxWorkerMessageBytes);
+    }
     gate_.emplace(context_, router_,
                   net::GateRules{kHelloWithinSeconds, kMaxConnectionsWithoutHello,
                                  kHelloChanceSeconds, kHardMaxConnectionsWithoutHello});
     RAYFARM_RETURN_IF_ERROR(StartCurve());
-    RAYFARM_RETURN_IF_ERROR(OpenJournal());
+    if (only_) RAYFARM_RETURN_IF_ERROR(OpenJournal(*only_));
     RAYFARM_RETURN_IF_ERROR(BindAndStartLocalWorkers());
     lastUsable_ = net::Clock::now();
-    spdlog::info("farm: render {}: {} tiles of {} px, scene bundle {} ({} files)", Short(),
-                 layout_.tileCount(), settings_.tileSize, bundleHash_, bundle_.files.size());
-    return Status::Ok();
-}
-
-Status Coordinator::PrepareResultCheck() {
-    scene::MemoryFileSource files(bundle_.files);
-    Expected<scene::Scene> scene = scene::LoadScene(bundle_.mainFile, bundle_.format, files);
-    if (!scene.ok()) {
-        return Status::Error("farm: the coordinator cannot load the scene from its bundle: " +
-                             scene.status().message());
+    if (only_) {
+        spdlog::info("farm: render {}: {} tiles of {} px, scene bundle {} ({} files)", Short(),
+                     only_->layout.tileCount(), only_->settings.tileSize, only_->bundleHash,
+                     only_->bundle.files.size());
     }
-    resultCheck_.emplace(layout_, settings_, scene->lights.size());
     return Status::Ok();
 }
 
-Status Coordinator::OpenJournal() {
+Status Coordinator::OpenJournal(RenderJob& job) {
     const std::string& path = options_.journalPath;
     if (path.empty()) {
         if (options_.resume) return Status::Error("--resume needs a journal");
         return Status::Ok();
     }
-    const JournalHeader header = JournalHeaderOf(bundleHash_, settingsMessage_);
+    const JournalHeader header = JournalHeaderOf(job.bundleHash, job.settingsMessage);
     std::error_code ignored;
     if (!options_.resume) {
         if (std::filesystem::exists(path, ignored)) {
@@ -124,7 +140,7 @@ Status Coordinator::OpenJournal() {
         }
         Expected<JournalWriter> writer = JournalWriter::Create(path, header, kJournalSyncInterval);
         if (!writer.ok()) return writer.status();
-        journal_.emplace(std::move(*writer));
+        job.journal.emplace(std::move(*writer));
         return Status::Ok();
     }
     if (!std::filesystem::exists(path, ignored)) {
@@ -135,10 +151,10 @@ Status Coordinator::OpenJournal() {
         return Status::Error(contents.status().message() +
                              "; render without --resume to start over");
     }
-    Expected<ReplayedTiles> replayed = ReplayJournal(path, *contents, header, assembler_);
+    Expected<ReplayedTiles> replayed = ReplayJournal(path, *contents, header, job.assembler);
     if (!replayed.ok()) return replayed.status();
-    for (int index : replayed->tileIndices) book_.MarkDone(index);
-    tilesReused_ = int(replayed->tileIndices.size());
+    for (int index : replayed->tileIndices) job.book.MarkDone(index);
+    job.tilesReused = int(replayed->tileIndices.size());
     if (replayed->droppedBytes > 0) {
         spdlog::warn(
             "farm: render {}: {}: {} bytes after the last whole record dropped (a "
@@ -146,35 +162,36 @@ Status Coordinator::OpenJournal() {
             Short(), path, replayed->droppedBytes);
     }
     spdlog::info("farm: render {}: resuming from {}: {} of {} tiles reused", Short(), path,
-                 tilesReused_, layout_.tileCount());
+                 job.tilesReused, job.layout.tileCount());
     Expected<JournalWriter> writer = JournalWriter::Continue(path, *contents, kJournalSyncInterval);
     if (!writer.ok()) return writer.status();
-    journal_.emplace(std::move(*writer));
+    job.journal.emplace(std::move(*writer));
     return Status::Ok();
 }
 
-void Coordinator::Journal(const std::string& record) {
-    if (!journal_) return;
-    if (Status s = journal_->Append(record); !s.ok()) {
+void Coordinator::Journal(RenderJob& job, const std::string& record) {
+    if (!job.journal) return;
+    if (Status s = job.journal->Append(record); !s.ok()) {
         // The image does not need the journal; only a resume after a crash would.
         const std::string warning = s.message() + "; the render goes on without a journal";
-        spdlog::warn("farm: render {}: {}", Short(), warning);
+        spdlog::warn("farm: render {}: {}", job.Short(), warning);
         warnings_.push_back(warning);
-        journal_.reset();
+        job.journal.reset();
     }
 }
 
 Status Coordinator::Stopped(int signal) {
     const char* name = signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";
     std::string message = "stopped by " + std::string(name) + " with " +
-                          std::to_string(assembler_.tilesDone()) + " of " +
-                          std::to_string(layout_.tileCount()) + " tiles done; workers released";
-    if (journal_) {
-        if (Status s = journal_->Sync(); !s.ok()) {
+                          std::to_string(only_->assembler.tilesDone()) + " of " +
+                          std::to_string(only_->layout.tileCount()) +
+                          " tiles done; workers released";
+    if (only_->journal) {
+        if (Status s = only_->journal->Sync(); !s.ok()) {
             spdlog::warn("farm: render {}: {}", Short(), s.message());
         }
-        message +=
-            "; " + journal_->path() + " keeps them: run the same command with --resume to continue";
+        message += "; " + only_->journal->path() +
+                   " keeps them: run the same command with --resume to continue";
     }
     return Status::Error(message);
 }
@@ -235,20 +252,21 @@ Expected<FarmOutput> Coordinator::Run() {
         return status;
     }
     Report(true);
-    LogVerification();
+    LogVerification(*only_);
     return Output();
 }
 
 FarmOutput Coordinator::Output() {
+    const TileBook& book = only_->book;
     FarmOutput out;
-    out.image = assembler_.Finish();
-    out.rays = assembler_.rays();
+    out.image = only_->assembler.Finish();
+    out.rays = only_->assembler.rays();
     out.seconds = clock_.Seconds();
-    out.tiles = layout_.tileCount();
+    out.tiles = only_->layout.tileCount();
     std::map<std::string, WorkerStats> byId;
     for (const WorkerStats& s : retired_) byId[s.id] = s;
     for (auto& [peer, w] : workers_) {
-        w.stats.state = book_.Blocked(peer) ? "banned" : "finished";
+        w.stats.state = book.Blocked(peer) ? "banned" : "finished";
         byId[w.stats.id] = w.stats;
     }
     for (const std::string& id : joinOrder_) {
@@ -257,10 +275,10 @@ FarmOutput Coordinator::Output() {
     for (const WorkerStats& s : out.workers) out.busySeconds += s.busySeconds;
     out.bytesReceived = counters_.received;
     out.bytesSent = counters_.sent;
-    out.bytesPerPixel =
-        double(out.bytesReceived + out.bytesSent) / (double(settings_.width) * settings_.height);
+    out.bytesPerPixel = double(out.bytesReceived + out.bytesSent) /
+                        (double(only_->settings.width) * only_->settings.height);
     out.bundlesSent = bundlesSent_;
-    const TileBook::Counters& c = book_.counters();
+    const TileBook::Counters& c = book.counters();
     out.tilesRequeued = c.tilesRequeued;
     out.tileFailures = c.tileFailures;
     out.backupCopies = c.backupCopies;
@@ -272,7 +290,7 @@ FarmOutput Coordinator::Output() {
     out.ownRenders = c.ownRenders;
     out.tilesDiscarded = c.tilesDiscarded;
     out.liars = c.liars;
-    out.tilesReused = tilesReused_;
+    out.tilesReused = only_->tilesReused;
     out.warnings = warnings_;
     spdlog::info(
         "farm: render {}: {} tiles in {:.2f} s by {} workers; {:.1f} bytes/pixel on the wire",
@@ -281,14 +299,17 @@ FarmOutput Coordinator::Output() {
 }
 
 Status Coordinator::Loop() {
-    while (!assembler_.Complete()) {
+    while (service_ || !only_->assembler.Complete()) {
         zmq::pollitem_t item{router_.handle(), 0, ZMQ_POLLIN, 0};
         try {
             zmq::poll(&item, 1, kPollInterval);
         } catch (const zmq::error_t& e) {
             if (e.num() != EINTR) return Status::Error(std::string("farm: poll: ") + e.what());
         }
-        if (const int signal = StopSignals::Received()) return Stopped(signal);
+        if (const int signal = StopSignals::Received()) {
+            return service_ ? Status::Ok() : Stopped(signal);
+        }
+        if (service_ && service_->stop && service_->stop->load()) return Status::Ok();
         // Before reading: a revoked worker's last words are not heard.
         CheckRevocations(net::Clock::now());
         net::Incoming incoming;
@@ -303,13 +324,23 @@ Status Coordinator::Loop() {
         const auto now = net::Clock::now();
         CheckLocalProcesses();
         CheckLiveness(now);
-        RAYFARM_RETURN_IF_ERROR(board_.ExpireDeadlines());
+        if (Status expired = board_.ExpireDeadlines(); !expired.ok()) {
+            // A tile that failed too often fails its job; a service goes on with the others.
+            if (!service_) return expired;
+            spdlog::warn("farm: render {}: {}", Short(), expired.message());
+        }
         Dispatch();
         for (auto& [peer, w] : workers_) {
             if (!w.heartbeat.Due(now)) continue;
             proto::Envelope beat;
             beat.mutable_heartbeat();
             SendTo(peer, beat);
+        }
+        if (service_) {
+            RAYFARM_RETURN_IF_ERROR(FinishJobs());
+            RAYFARM_RETURN_IF_ERROR(Reconcile());
+            PublishStatus();
+            continue;
         }
         RAYFARM_RETURN_IF_ERROR(CheckTimeout(now));
         Report(false);
@@ -358,8 +389,11 @@ void Coordinator::Dispatch() {
 
 void Coordinator::SendOrders() {
     for (const Order& order : board_.TakeOrders()) {
+        RenderJob* job = FindJob(order.key.renderId);
+        // A job dropped meanwhile still has its cancels to send; nothing else of it.
+        if (!job && order.kind != Order::Kind::kCancel) continue;
         if (order.kind == Order::Kind::kRenderHere) {
-            ownRenderer_.Request(order.key.tileIndex);
+            job->ownRenderer.Request(order.key.tileIndex);
             continue;
         }
         if (order.kind == Order::Kind::kDiscard) {
@@ -368,10 +402,10 @@ void Coordinator::SendOrders() {
         }
         proto::Envelope envelope;
         if (order.kind == Order::Kind::kDeal) {
-            proto::TileJob* job = envelope.mutable_tile_job();
-            farm::ToProto(order.key, job->mutable_key());
-            job->set_bundle_hash(bundleHash_);
-            *job->mutable_settings() = settingsMessage_;
+            proto::TileJob* tileJob = envelope.mutable_tile_job();
+            farm::ToProto(order.key, tileJob->mutable_key());
+            tileJob->set_bundle_hash(job->bundleHash);
+            *tileJob->mutable_settings() = job->settingsMessage;
         } else {
             // Its credit comes back with the worker's answer (a TileFailed{cancelled}, or the
             // result from a worker that finished first or does not know CancelTile).
@@ -385,7 +419,11 @@ void Coordinator::Retire(WorkerConnection& worker, const std::string& state) {
     board_.Leave(worker.peer);
     worker.stats.state = state;
     worker.stats.tilesPerSecond = worker.stats.tiles / std::max(1e-9, worker.joined.Seconds());
+    EmitEvent("worker", std::nullopt, worker.stats.id, state);
     retired_.push_back(worker.stats);
+    // A service runs for months: it keeps only the latest that went, for its status page.
+    if (service_ && retired_.size() > kRetiredKept) retired_.erase(retired_.begin());
+    if (service_ && joinOrder_.size() > kRetiredKept) joinOrder_.erase(joinOrder_.begin());
     workers_.erase(worker.peer);  // `worker` dangles from here on
 }
 
@@ -396,7 +434,7 @@ void Coordinator::CheckLiveness(net::Clock::time_point now) {
     }
     for (WorkerConnection* w : dead) {
         spdlog::warn("farm: render {}: worker {} silent for {:.1f} s: dead; {} tiles requeued",
-                     Short(), w->stats.id, w->liveness.SilentFor(now), book_.InFlight(w->peer));
+                     Short(), w->stats.id, w->liveness.SilentFor(now), board_.InFlight(w->peer));
         Retire(*w, "dead");
     }
 }
@@ -413,7 +451,7 @@ void Coordinator::CheckLocalProcesses() {
         if (gone.empty()) spdlog::warn("farm: render {}: {}", Short(), how);
         for (WorkerConnection* w : gone) {
             spdlog::warn("farm: render {}: worker {}: {}; {} tiles requeued", Short(), w->stats.id,
-                         how, book_.InFlight(w->peer));
+                         how, board_.InFlight(w->peer));
             Retire(*w, "dead");
         }
     }
@@ -421,7 +459,7 @@ void Coordinator::CheckLocalProcesses() {
 
 Status Coordinator::CheckTimeout(net::Clock::time_point now) {
     // The coordinator's own renders (verification) are progress too.
-    if (book_.UsableWorkers() > 0 || book_.OwnRendersPending() > 0) {
+    if (only_->book.UsableWorkers() > 0 || only_->book.OwnRendersPending() > 0) {
         lastUsable_ = now;
         return Status::Ok();
     }
@@ -446,10 +484,10 @@ std::string Coordinator::NoWorkerMessage() const {
         std::snprintf(seconds, sizeof seconds, "%g", options_.workerTimeoutSeconds);
         message += std::string(" within ") + seconds + " s";
     }
-    message += "; " + std::to_string(assembler_.tilesDone()) + " of " +
-               std::to_string(layout_.tileCount()) + " tiles done";
+    message += "; " + std::to_string(only_->assembler.tilesDone()) + " of " +
+               std::to_string(only_->layout.tileCount()) + " tiles done";
     for (const std::string& r : refusals_) message += "; refused: " + r;
-    for (const std::string& b : blockReasons_) message += "; blocked: " + b;
+    for (const std::string& b : only_->blockReasons) message += "; blocked: " + b;
     for (const std::string& r : revoked_) message += "; revoked: " + r;
     if (authenticator_ && authenticator_->refused() > 0) {
         message += "; " + std::to_string(authenticator_->refused()) +
@@ -464,7 +502,7 @@ std::string Coordinator::NoWorkerMessage() const {
 
 void Coordinator::ReleaseAll() {
     proto::Envelope release;
-    release.mutable_release()->set_render_id(renderId_);
+    release.mutable_release()->set_render_id(only_ ? only_->renderId : 0);
     for (auto& [peer, w] : workers_) SendTo(peer, release);
     router_.set(zmq::sockopt::linger, kReleaseLingerMs);
 }
@@ -479,11 +517,11 @@ std::vector<pid_t> Coordinator::ReleasedLocalWorkers() const {
 
 FarmProgress Coordinator::Progress() const {
     FarmProgress p;
-    p.tilesDone = assembler_.tilesDone();
-    p.tileCount = layout_.tileCount();
+    p.tilesDone = only_->assembler.tilesDone();
+    p.tileCount = only_->layout.tileCount();
     p.elapsedSeconds = clock_.Seconds();
     for (const auto& [peer, w] : workers_) {
-        if (book_.Blocked(peer)) continue;
+        if (only_->book.Blocked(peer)) continue;
         ++p.workersAlive;
         WorkerStats s = w.stats;
         s.tilesPerSecond = s.tiles / std::max(1e-9, w.joined.Seconds());
@@ -505,9 +543,9 @@ void Coordinator::Report(bool final) {
     if (!options_.previewPath.empty() &&
         (final || sincePreview_.Seconds() >= options_.previewSeconds)) {
         sincePreview_.Restart();
-        WritePreview(options_.previewPath, assembler_.Preview(Color(kPendingGrey)),
-                     std::to_string(assembler_.tilesDone()) + "/" +
-                         std::to_string(layout_.tileCount()) + " tiles");
+        WritePreview(options_.previewPath, only_->assembler.Preview(Color(kPendingGrey)),
+                     std::to_string(only_->assembler.tilesDone()) + "/" +
+                         std::to_string(only_->layout.tileCount()) + " tiles");
     }
 }
 

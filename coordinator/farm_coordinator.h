@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <optional>
 #include <set>
@@ -21,15 +22,20 @@
 #include "coordinator/farm.h"
 #include "coordinator/farm_processes.h"
 #include "coordinator/farm_progress.h"
+#include "coordinator/farm_service.h"
 #include "coordinator/job_board.h"
 #include "coordinator/journal.h"
-#include "coordinator/own_renderer.h"
+#include "coordinator/render_job.h"
 #include "coordinator/tile_book.h"
+#include "service/farm_status.h"
+#include "service/job_store.h"
 
-// The broker behind RenderOnFarm, shared by farm.cpp (start, loop, timers, output) and
-// farm_messages.cpp (answering each message); nothing else includes it. It owns the socket,
-// decodes, keeps the workers' connections (liveness, heartbeats, stats) and asks the JobBoard
-// (with this render its one job) what to deal, requeue, fence, back up, expire or block.
+// The broker behind RenderOnFarm and ServeFarm, shared by farm.cpp (start, loop, timers,
+// output), farm_messages.cpp (answering each message), farm_verify.cpp and farm_service.cpp
+// (the service's jobs from its store); nothing else includes it. It owns the socket, decodes,
+// keeps the workers' connections (liveness, heartbeats, stats) and asks the JobBoard what to
+// deal, requeue, fence, back up, expire or block. Each render on the board is a RenderJob:
+// `rayfarm render` runs one to its end, `rayfarm serve` runs its store's jobs until stopped.
 
 namespace rayfarm::coordinator {
 
@@ -52,6 +58,10 @@ inline constexpr size_t kHardMaxConnectionsWithoutHello = 256;
 inline constexpr int kPeerTroubleLinesPerSecond = 10;
 // Refusals (another protocol version) kept for the error when no worker could join.
 inline constexpr size_t kRefusalsKept = 8;
+// Warnings (a worker of another build...) kept for the output, and workers kept after they
+// went (for a service's status; a one-shot render keeps all, for its summary).
+inline constexpr size_t kWarningsKept = 16;
+inline constexpr size_t kRetiredKept = 64;
 
 // One connected worker, as the broker sees it: its connection and its statistics. Its
 // credit, tiles and failures are in the TileBook, under the same peer.
@@ -67,19 +77,29 @@ struct WorkerConnection {
     util::Stopwatch joined;
 };
 
+// What `rayfarm serve` gives the broker: the durable jobs, the live status it publishes, and
+// the flags the HTTP API and the caller raise.
+struct ServiceLink {
+    service::JobStore* store = nullptr;
+    service::FarmStatusBoard* status = nullptr;
+    std::atomic<bool>* jobsChanged = nullptr;  // read the store again at once when set
+    const std::atomic<bool>* stop = nullptr;   // return from Serve() when set
+    ServeOptions rules;
+};
+
 class Coordinator {
 public:
-    // Errors of Run() are RenderOnFarm's (farm.h).
+    // One render, to its end. Errors of Run() are RenderOnFarm's (farm.h).
     Coordinator(const farm::SceneBundle& bundle, const render::RenderSettings& settings,
                 const FarmOptions& options);
-
     Expected<FarmOutput> Run();
+
+    // The service: the store's jobs, until stopped. Errors of Serve() are ServeFarm's.
+    Coordinator(const FarmOptions& options, ServiceLink link);
+    Status Serve();
 
 private:
     Status Start();
-    // What every result is checked against: the layout, the settings and the scene's lights,
-    // read from the bundle the workers get. A bundle that does not parse here fails the render.
-    Status PrepareResultCheck();
     // Keys or --insecure, the authenticator, CURVE on the socket (farm_curve.cpp); before any
     // bind.
     Status StartCurve();
@@ -88,8 +108,26 @@ private:
     void CheckRevocations(net::Clock::time_point now);
     Status BindAndStartLocalWorkers();
     // Creates the journal, or with --resume replays it into the image and the book.
-    Status OpenJournal();
-    void Journal(const std::string& record);
+    Status OpenJournal(RenderJob& job);
+    void Journal(RenderJob& job, const std::string& record);
+    // The job a key names; null for one the broker does not run (a fenced answer).
+    RenderJob* FindJob(uint64_t renderId);
+    // The job whose bundle has this hash; null for none.
+    RenderJob* JobWithBundle(const std::string& hash);
+    // Starts one job on the board.
+    RenderJob& AddJob(std::shared_ptr<const farm::SceneBundle> bundle,
+                      const render::RenderSettings& settings, uint64_t renderId, int priority);
+    // The service's side (farm_service.cpp): the store's jobs onto the board and back.
+    Status ServeLoop();
+    Status Reconcile(bool force = false);
+    Status LoadJob(const service::JobSummary& summary);
+    Status RestoreTiles(RenderJob& job);
+    Status FinishJobs();
+    void DropJob(uint64_t renderId);
+    // A few times a second, or now when `force`.
+    void PublishStatus(bool force = false);
+    void EmitEvent(const std::string& kind, std::optional<service::JobId> job,
+                   const std::string& worker, const std::string& detail);
     Status Stopped(int signal);
     Status Loop();
     // Answering messages (farm_messages.cpp).
@@ -105,7 +143,7 @@ private:
     Status HandleResult(WorkerConnection& worker, const proto::TileResult& result);
     Status HandleFailure(WorkerConnection& worker, const proto::TileFailed& failed);
     // A worker says it cannot load the scene bundle (`message` already made safe to log).
-    Status BundleError(WorkerConnection& worker, const std::string& message);
+    Status BundleError(WorkerConnection& worker, RenderJob& job, const std::string& message);
     // The loop's timers and the book's orders (farm.cpp).
     void Dispatch();
     void SendOrders();
@@ -116,12 +154,19 @@ private:
     std::string NoWorkerMessage() const;
     // Verification (farm_verify.cpp): what the book's verdict on an accepted result means for
     // the image, the coordinator's own renders, and a liar's tiles taken back out.
-    void TakeResult(Verdict verdict, const farm::TileKey& key, render::TileResult result,
-                    const proto::TileResult& message);
-    void IntoImage(const render::TileResult& result, const proto::TileResult& message);
+    void TakeResult(RenderJob& job, Verdict verdict, const farm::TileKey& key,
+                    render::TileResult result, const proto::TileResult& message,
+                    const std::string& worker);
+    void IntoImage(RenderJob& job, const render::TileResult& result,
+                   const proto::TileResult& message, const std::string& worker);
     Status CollectOwnResults();
+    Status CollectOwnResults(RenderJob& job);
     void Discard(const Order& order);
-    void LogVerification() const;
+    // The service's store: an accepted tile kept (before it counts), or taken back out.
+    void Record(RenderJob& job, int tileIndex, const proto::TileResult& message,
+                const std::string& worker);
+    void Unrecord(RenderJob& job, int tileIndex);
+    void LogVerification(const RenderJob& job) const;
     // The local workers ReleaseAll() told that the render is over: the ones that joined.
     std::vector<pid_t> ReleasedLocalWorkers() const;
     void ReleaseAll();
@@ -130,22 +175,15 @@ private:
     FarmOutput Output();
     bool SendTo(const std::string& peer, const proto::Envelope& envelope);
     WorkerConnection* Find(const std::string& peer);
-    std::string Short() const { return farm::ShortRenderId(renderId_); }
+    // What log lines start with after "farm: render ": the one render's id, or "service".
+    std::string Short() const { return only_ ? only_->Short() : std::string("service"); }
 
-    const farm::SceneBundle& bundle_;
-    const render::RenderSettings settings_;
     const FarmOptions& options_;
+    std::optional<ServiceLink> service_;  // `rayfarm serve`; none for one render
     util::Stopwatch clock_;
-    render::Filter filter_;
-    render::FrameLayout layout_;
-    render::Assembler assembler_;
-    std::optional<farm::ResultCheck> resultCheck_;  // set by Start()
-    const uint64_t renderId_;
     JobBoard board_;
-    TileBook& book_;  // the render's book: the one job of board_
-    std::string bundleHash_;
-    proto::Envelope bundleMessage_;
-    proto::RenderSettings settingsMessage_;
+    std::map<uint64_t, std::unique_ptr<RenderJob>> jobs_;  // by render id
+    RenderJob* only_ = nullptr;  // `rayfarm render`: its one job, in jobs_ for good
 
     zmq::context_t context_;
     // Before router_, so it is bound before the CURVE socket binds and outlives it: without a
@@ -171,24 +209,19 @@ private:
     std::vector<std::string> joinOrder_;  // worker ids, for the output
     int nextWorkerNumber_ = 1;
     std::vector<std::string> refusals_;
-    std::vector<std::string> bundleErrorPeers_;  // workers that said they cannot load the scene
-    std::vector<std::string> blockReasons_;      // what those workers said, for the error
     std::vector<std::string> warnings_;
     net::Clock::time_point lastUsable_;
     int bundlesSent_ = 0;
     std::optional<Status> fatal_;
-    std::optional<JournalWriter> journal_;  // none without a journal path, or after an error
-    int tilesReused_ = 0;
 
-    // Verification: results held until a second opinion agrees, by tile (TileBook kHold),
-    // with the check that disagreed while the coordinator renders the tile itself.
-    struct HeldResult {
-        farm::TileKey key;
-        render::TileResult claim;
-        std::optional<render::TileResult> check;
-    };
-    std::map<int, HeldResult> held_;
-    OwnRenderer ownRenderer_;
+    // The service's: when the store was last read, tiles accepted since the start, and the
+    // jobs that could not be loaded (so they are not tried again every turn).
+    util::Stopwatch sinceReconcile_;
+    util::Stopwatch sinceStatus_;
+    int64_t tilesAccepted_ = 0;
+    std::map<service::JobId, uint64_t> renderIdOfJob_;  // the store's jobs on the board
+    std::map<uint64_t, std::string> failedReasons_;     // jobs that failed, by render id
+    std::set<service::JobId> unloadable_;  // failed to load; failed in the store, not retried
 
     ProgressPrinter progress_;
     util::Stopwatch sinceProgress_;

@@ -106,7 +106,7 @@ void Coordinator::HandleBody(WorkerConnection& worker, const proto::Envelope& e)
         case proto::Envelope::kGoodbye:
             spdlog::info("farm: render {}: worker {} leaves ({}); {} tiles go back to the queue",
                          Short(), worker.stats.id, farm::PeerText(e.goodbye().reason()),
-                         book_.InFlight(worker.peer));
+                         board_.InFlight(worker.peer));
             Retire(worker, "left");
             break;
         case proto::Envelope::kProtocolError:
@@ -133,13 +133,14 @@ void Coordinator::HandleCredit(WorkerConnection& worker, int count) {
 }
 
 void Coordinator::HandleBundleRequest(WorkerConnection& worker, const std::string& hash) {
-    if (hash != bundleHash_) {
+    const RenderJob* job = JobWithBundle(hash);
+    if (!job) {
         SendTo(worker.peer, ProtocolError("no scene bundle " + farm::PeerText(hash)));
         return;
     }
-    spdlog::info("farm: render {}: sending scene bundle {} to worker {}", Short(), bundleHash_,
-                 worker.stats.id);
-    SendTo(worker.peer, bundleMessage_);
+    spdlog::info("farm: render {}: sending scene bundle {} to worker {}", job->Short(),
+                 job->bundleHash, worker.stats.id);
+    SendTo(worker.peer, job->bundleMessage);
     ++bundlesSent_;
 }
 
@@ -178,12 +179,13 @@ void Coordinator::HandleHello(const net::Incoming& incoming) {
     w.stats.state = "working";
     for (const std::string& warning : DifferencesOf(w.stats.id, hello)) {
         spdlog::warn("farm: render {}: {}", Short(), warning);
-        warnings_.push_back(warning);
+        if (warnings_.size() < kWarningsKept) warnings_.push_back(warning);
     }
     spdlog::info("farm: render {}: worker {} joined from {} ({} threads{})", Short(), w.stats.id,
                  WhereFrom(hello), hello.threads(), w.stats.local ? ", local" : "");
     joinOrder_.push_back(w.stats.id);
     board_.Join(peer, w.stats.id);
+    EmitEvent("worker", std::nullopt, w.stats.id, "joined");
 
     proto::Envelope welcome;
     proto::Welcome* m = welcome.mutable_welcome();
@@ -199,14 +201,15 @@ void Coordinator::HandleHello(const net::Incoming& incoming) {
 
 Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResult& message) {
     const farm::TileKey key = farm::FromProto(message.key());
-    if (!board_.Answer(worker.peer, key)) {
+    RenderJob* job = FindJob(key.renderId);
+    if (!board_.Answer(worker.peer, key) || !job) {
         spdlog::debug("farm: render {}: worker {}: late result for tile {} attempt {} dropped",
                       Short(), worker.stats.id, key.tileIndex, key.attempt);
         return Status::Ok();
     }
     Expected<render::TileResult> result = farm::FromProto(message);
-    Status status = result.ok() ? resultCheck_->Check(*result, key.tileIndex) : result.status();
-    if (status.ok()) status = assembler_.CheckShape(*result);
+    Status status = result.ok() ? job->resultCheck->Check(*result, key.tileIndex) : result.status();
+    if (status.ok()) status = job->assembler.CheckShape(*result);
     if (!status.ok()) {
         // Forged or broken: the tile is fine, the peer is not. Nothing of it reaches the image.
         spdlog::warn("farm: render {}: worker {}: result for tile {} attempt {} rejected: {}",
@@ -219,7 +222,7 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
     if (verdict != Verdict::kCompare) worker.stats.tiles += 1;  // a check is no tile of its own
     worker.stats.rays += result->rays;
     worker.stats.busySeconds += result->seconds;
-    TakeResult(verdict, key, std::move(*result), message);
+    TakeResult(*job, verdict, key, std::move(*result), message, worker.stats.id);
     spdlog::trace("farm: render {}: worker {}: tile {} attempt {} done", Short(), worker.stats.id,
                   key.tileIndex, key.attempt);
     return Status::Ok();
@@ -229,31 +232,48 @@ Status Coordinator::HandleFailure(WorkerConnection& worker, const proto::TileFai
     const farm::TileKey key = farm::FromProto(failed.key());
     const bool held = board_.Answer(worker.peer, key);
     const std::string message = farm::PeerText(failed.message());
-    if (failed.bundle_error() && key.renderId == renderId_) return BundleError(worker, message);
+    if (RenderJob* job = FindJob(key.renderId); failed.bundle_error() && job) {
+        return BundleError(worker, *job, message);
+    }
     if (!held) {
         spdlog::debug("farm: render {}: worker {}: stale failure of tile {} attempt {} ignored",
                       Short(), worker.stats.id, key.tileIndex, key.attempt);
         return Status::Ok();
     }
-    return board_.Fail(worker.peer, key, message);
+    Status failure = board_.Fail(worker.peer, key, message);
+    if (!failure.ok() && service_) {
+        // That job fails; a service goes on with the others.
+        failedReasons_[key.renderId] = failure.message();
+        return Status::Ok();
+    }
+    return failure;
 }
 
-Status Coordinator::BundleError(WorkerConnection& worker, const std::string& message) {
+Status Coordinator::BundleError(WorkerConnection& worker, RenderJob& job,
+                                const std::string& message) {
     // The bundle is the same bytes everywhere, so no other worker should do better; but one
     // peer's word would let any peer end the render. That worker gets no more work, and the
     // render fails when independent workers agree (or no other worker can come).
     const std::string claim = "worker " + worker.stats.id + " on " +
                               farm::PeerText(worker.stats.host) +
                               " cannot load the scene: " + message;
-    if (std::find(bundleErrorPeers_.begin(), bundleErrorPeers_.end(), worker.peer) ==
-        bundleErrorPeers_.end()) {
-        bundleErrorPeers_.push_back(worker.peer);
-        blockReasons_.push_back(claim);
+    if (std::find(job.bundleErrorPeers.begin(), job.bundleErrorPeers.end(), worker.peer) ==
+        job.bundleErrorPeers.end()) {
+        job.bundleErrorPeers.push_back(worker.peer);
+        job.blockReasons.push_back(claim);
     }
-    book_.Block(worker.peer, "it cannot load the scene: " + message);
-    if (int(bundleErrorPeers_.size()) >= kBundleErrorAgreement) {
+    job.book.Block(worker.peer, "it cannot load the scene: " + message);
+    if (int(job.bundleErrorPeers.size()) >= kBundleErrorAgreement) {
         std::string all;
-        for (const std::string& reason : blockReasons_) all += (all.empty() ? "" : "; ") + reason;
+        for (const std::string& reason : job.blockReasons) {
+            all += (all.empty() ? "" : "; ") + reason;
+        }
+        // One job's scene fails that job; the service goes on with the others.
+        if (service_) {
+            board_.Cancel(job.renderId, all);
+            failedReasons_[job.renderId] = all;
+            return Status::Ok();
+        }
         return Status::Error(all);
     }
     return Status::Ok();

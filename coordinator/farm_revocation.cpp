@@ -49,7 +49,7 @@ void Coordinator::CheckRevocations(net::Clock::time_point now) {
             "farm: render {}: revoked worker {} (key {}): its key is no longer in {}; {} tiles "
             "go back to the queue and nothing more it sends is read",
             Short(), w->stats.id, KeyForLog(w->key), options_.authorizedWorkersDir,
-            book_.InFlight(w->peer));
+            board_.InFlight(w->peer));
         if (revokedPeers_.size() >= kMaxRevokedPeers) revokedPeers_.erase(revokedPeers_.begin());
         revokedPeers_.insert(w->peer);
         revoked_.push_back(w->stats.id);

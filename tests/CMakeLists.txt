@@ -102,6 +102,14 @@ endforeach()
 rayfarm_add_test(service_crash_test SOURCES service/store_crash_test.cpp LIBS rayfarm::service
                  LABELS "service;chaos")
 
+# The farm service over a real store with real workers (tests/service/farm_service_test.cpp):
+# jobs rendered to the single-process image, a stop and restart that renders nothing twice,
+# pause, cancel and a broken job kept apart from the others.
+rayfarm_add_test(farm_service_test SOURCES service/farm_service_test.cpp farm_test_util.cpp
+                 LIBS rayfarm::coordinator rayfarm::service rayfarm::render rayfarm::scene
+                 LABELS "service;farm")
+add_dependencies(farm_service_test rayfarm-worker)
+
 # Every C++ source formatted as .clang-format says (cmake/check_format.sh --fix formats them).
 add_test(NAME sources_are_formatted COMMAND bash ${CMAKE_SOURCE_DIR}/cmake/check_format.sh)
 set_tests_properties(sources_are_formatted PROPERTIES LABELS "lint")

@@ -1,0 +1,40 @@
+#include "coordinator/render_job.h"
+
+#include <utility>
+
+#include "common/farm/convert.h"
+#include "common/render/tile_order.h"
+#include "common/scene/load_scene.h"
+
+namespace rayfarm::coordinator {
+
+RenderJob::RenderJob(std::shared_ptr<const farm::SceneBundle> bundle,
+                     const render::RenderSettings& settings, uint64_t renderId, JobBoard& board,
+                     const TileBookRules& rules, int priority)
+    : bundleOwner(std::move(bundle)),
+      bundle(*bundleOwner),
+      settings(settings),
+      renderId(renderId),
+      filter(settings.filter, settings.samplesPerAxis, settings.filterSigma),
+      layout(settings, filter),
+      assembler(layout, filter),
+      book(board.Add(renderId, layout.tileCount(), rules, priority)),
+      ownRenderer(this->bundle, settings) {
+    book.SetDealOrder(render::SpreadTileOrder(layout.tilesX(), layout.tilesY()));
+}
+
+Status Prepare(RenderJob& job) {
+    job.bundleHash = farm::BundleHash(job.bundle);
+    farm::ToProto(job.bundle, job.bundleHash, job.bundleMessage.mutable_bundle());
+    farm::ToProto(job.settings, &job.settingsMessage);
+    scene::MemoryFileSource files(job.bundle.files);
+    Expected<scene::Scene> scene = scene::LoadScene(job.bundle.mainFile, job.bundle.format, files);
+    if (!scene.ok()) {
+        return Status::Error("farm: the coordinator cannot load the scene from its bundle: " +
+                             scene.status().message());
+    }
+    job.resultCheck.emplace(job.layout, job.settings, scene->lights.size());
+    return Status::Ok();
+}
+
+}  // namespace rayfarm::coordinator
