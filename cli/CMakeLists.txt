@@ -1,4 +1,4 @@
-# The rayfarm command: one file per verb (render, compare, convert, trade, keygen, bundle), the
+# The rayfarm command: one file per verb (render, compare, convert, trade, keygen, bundle, serve), the
 # progress bar and the closing summary. The verbs parse flags and call the libraries; they
 # hold no rendering, farm or study logic of their own.
 # The render settings' flags are a library of their own so that a test can parse them exactly
@@ -13,7 +13,7 @@ rayfarm_add_test(cli_setting_flags_test SOURCES render_setting_flags_test.cpp
 file(GLOB rayfarm_cli_sources CONFIGURE_DEPENDS *.cpp)
 list(FILTER rayfarm_cli_sources EXCLUDE REGEX "(_test|render_setting_flags)\\.cpp$")
 add_executable(rayfarm ${rayfarm_cli_sources})
-target_link_libraries(rayfarm PRIVATE rayfarm_cli_setting_flags rayfarm::coordinator
+target_link_libraries(rayfarm PRIVATE rayfarm_cli_setting_flags rayfarm::coordinator rayfarm::service
                       rayfarm::trade rayfarm::net rayfarm::render rayfarm::scene rayfarm::image
                       rayfarm::util CLI11::CLI11 nlohmann_json::nlohmann_json rayfarm::warnings)
 target_compile_definitions(rayfarm PRIVATE RAYFARM_VERSION="${PROJECT_VERSION}"

@@ -11,5 +11,6 @@ void RegisterConvertCommand(CLI::App& app, int& exitCode);
 void RegisterTradeCommand(CLI::App& app, int& exitCode);
 void RegisterKeygenCommand(CLI::App& app, int& exitCode);
 void RegisterBundleCommand(CLI::App& app, int& exitCode);
+void RegisterServeCommand(CLI::App& app, int& exitCode);
 
 }  // namespace rayfarm::cli

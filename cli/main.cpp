@@ -27,6 +27,7 @@ int Main(int argc, char** argv) {
     rayfarm::cli::RegisterTradeCommand(app, exitCode);
     rayfarm::cli::RegisterKeygenCommand(app, exitCode);
     rayfarm::cli::RegisterBundleCommand(app, exitCode);
+    rayfarm::cli::RegisterServeCommand(app, exitCode);
     app.parse_complete_callback([&] { rayfarm::util::InitLogging(logLevel.c_str()); });
     try {
         app.parse(argc, argv);
