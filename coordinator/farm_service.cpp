@@ -78,7 +78,8 @@ Status Coordinator::Reconcile(bool force) {
         }
         const service::JobSummary& s = (*stored)->summary;
         if (s.priority != job.storedPriority) {
-            board_.SetPriority(renderId, int(std::clamp<int64_t>(s.priority, INT32_MIN, INT32_MAX)));
+            board_.SetPriority(renderId,
+                               int(std::clamp<int64_t>(s.priority, INT32_MIN, INT32_MAX)));
             job.storedPriority = s.priority;
         }
         if (s.state == job.storedState) continue;
@@ -200,8 +201,8 @@ Status Coordinator::LoadJob(const service::JobSummary& summary) {
         added.storedState = service::JobState::kRunning;
         EmitEvent("job", id, "", "running");
     }
-    spdlog::info("farm: service: job {} \"{}\" on the board as render {}: {} tiles, {} done",
-                 id, farm::PeerText(summary.name), added.Short(), added.layout.tileCount(),
+    spdlog::info("farm: service: job {} \"{}\" on the board as render {}: {} tiles, {} done", id,
+                 farm::PeerText(summary.name), added.Short(), added.layout.tileCount(),
                  added.tilesReused);
     return Status::Ok();
 }
@@ -366,7 +367,8 @@ void Coordinator::PublishStatus(bool force) {
         a.tilesPerSecond = done / std::max(1e-9, a.elapsedSeconds);
         a.raysPerSecond = double(job->rays) / std::max(1e-9, a.elapsedSeconds);
         if (a.tilesPerSecond > 0) {
-            a.etaSeconds = (job->layout.tileCount() - job->assembler.tilesDone()) / a.tilesPerSecond;
+            a.etaSeconds =
+                (job->layout.tileCount() - job->assembler.tilesDone()) / a.tilesPerSecond;
         }
         a.tilesByWorker = job->tilesByWorker;
         status.jobs.push_back(std::move(a));

@@ -62,8 +62,8 @@ struct RenderJob {
     OwnRenderer ownRenderer;
 
     // Where accepted tiles go besides the image: at most one of the two.
-    std::optional<JournalWriter> journal;     // `rayfarm render --journal`
-    std::optional<service::JobId> serviceJob;  // `rayfarm serve`
+    std::optional<JournalWriter> journal;                        // `rayfarm render --journal`
+    std::optional<service::JobId> serviceJob;                    // `rayfarm serve`
     service::JobState storedState = service::JobState::kQueued;  // as last read or written
     int64_t storedPriority = 0;
     int tilesReused = 0;  // from the journal or the store
