@@ -11,7 +11,7 @@ add_library(rayfarm_api STATIC ${api_sources})
 target_include_directories(rayfarm_api PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rayfarm_api PUBLIC rayfarm::service rayfarm::farm rayfarm::proto
                       rayfarm::render rayfarm::scene rayfarm::image rayfarm::settings
-                      rayfarm::util nlohmann_json::nlohmann_json
+                      rayfarm::util rayfarm::web nlohmann_json::nlohmann_json
                       PRIVATE PkgConfig::HTTPLIB rayfarm::warnings)
 add_library(rayfarm::api ALIAS rayfarm_api)
 # The Software tag of an image names the build, as `rayfarm render` writes it.

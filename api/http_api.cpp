@@ -21,6 +21,7 @@
 #include "common/farm/peer_text.h"
 #include "common/util/log.h"
 #include "service/blob_hash.h"
+#include "web/dashboard_assets.h"
 
 namespace rayfarm::api {
 namespace {
@@ -217,7 +218,12 @@ struct HttpApi::Impl {
 // Before routing, with the headers only: the token, and a body the API can bound.
 httplib::Server::HandlerResponse HttpApi::Impl::Admit(const httplib::Request& req,
                                                       httplib::Response& res) {
-    if (!options.token.empty() && !SameSecret(PresentedToken(req), options.token)) {
+    // The dashboard's files (web/) are the same for everyone and hold no data: served without
+    // the token, so that the page loads and asks for it; all it shows comes from /api/.
+    const bool dashboardFile =
+        (req.method == "GET" || req.method == "HEAD") && web::DashboardAsset(req.path).has_value();
+    if (!options.token.empty() && !dashboardFile &&
+        !SameSecret(PresentedToken(req), options.token)) {
         res.set_header("WWW-Authenticate", "Bearer");
         ReplyError(res, 401, "this service needs its token: Authorization: Bearer TOKEN");
         return httplib::Server::HandlerResponse::Handled;
@@ -554,6 +560,19 @@ void HttpApi::Impl::Routes() {
     });
     server.Get("/api/events",
                [this](const httplib::Request& req, httplib::Response& res) { Events(req, res); });
+    const auto dashboard = [](const httplib::Request& req, httplib::Response& res) {
+        const std::optional<web::Asset> asset = web::DashboardAsset(req.path);
+        if (!asset) return ReplyError(res, 404, "no such file: " + farm::PeerText(req.path));
+        // The page loads nothing from elsewhere, and no other site may frame it (a click on
+        // its buttons from another page would be a change the user did not mean).
+        res.set_header("Content-Security-Policy",
+                       "default-src 'self'; img-src 'self' blob: data:; frame-ancestors 'none'");
+        res.set_header("X-Content-Type-Options", "nosniff");
+        res.set_header("Cache-Control", "no-cache");
+        res.set_content(std::string(asset->bytes), std::string(asset->contentType));
+    };
+    server.Get("/", dashboard);
+    server.Get(R"(/dashboard/.*)", dashboard);
     server.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
         Expected<std::map<service::JobState, int64_t>> counts = store.CountJobsByState();
         if (!counts.ok()) return ReplyError(res, 500, counts.status().message());

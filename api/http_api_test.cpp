@@ -12,6 +12,7 @@
 #include "common/scene/file_source.h"
 #include "common/scene/load_world.h"
 #include "service/blob_hash.h"
+#include "web/dashboard_assets.h"
 
 namespace rayfarm::api {
 namespace {
@@ -430,6 +431,31 @@ TEST(HttpApiToken, EveryRequestNeedsItWhenSet) {
     httplib::Result post = server.Client()->Post("/api/jobs", test::SubmissionBody().dump(), kJson);
     ASSERT_TRUE(post);
     EXPECT_EQ(post->status, 401);
+}
+
+// The page is served without the token (it then asks for it); its data is not.
+TEST(HttpApiDashboard, ServesThePageWithoutTheTokenAndNothingElse) {
+    HttpApiOptions options;
+    options.token = "s3cret-token";
+    TestServer server(options);
+    httplib::Result page = server.Client()->Get("/");
+    ASSERT_TRUE(page);
+    EXPECT_EQ(page->status, 200);
+    EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+    EXPECT_EQ(page->body, std::string(web::DashboardAsset("/")->bytes));
+    httplib::Result script = server.Client()->Get("/dashboard/dashboard.js");
+    ASSERT_TRUE(script);
+    EXPECT_EQ(script->status, 200);
+    EXPECT_EQ(script->body, std::string(web::DashboardAsset("/dashboard/dashboard.js")->bytes));
+    httplib::Result missing = server.Client()->Get("/dashboard/missing.js");
+    ASSERT_TRUE(missing);
+    EXPECT_EQ(missing->status, 401);  // not a dashboard file: it needs the token like any other
+    httplib::Result missingWithToken = server.Client("s3cret-token")->Get("/dashboard/x.js");
+    ASSERT_TRUE(missingWithToken);
+    EXPECT_EQ(missingWithToken->status, 404);
+    httplib::Result jobs = server.Client()->Get("/api/jobs");
+    ASSERT_TRUE(jobs);
+    EXPECT_EQ(jobs->status, 401);
 }
 
 TEST(HttpApiToken, ANonLoopbackHostIsRefusedWithoutOne) {
