@@ -14,6 +14,7 @@ file(GLOB rayfarm_cli_sources CONFIGURE_DEPENDS *.cpp)
 list(FILTER rayfarm_cli_sources EXCLUDE REGEX "(_test|render_setting_flags)\\.cpp$")
 add_executable(rayfarm ${rayfarm_cli_sources})
 target_link_libraries(rayfarm PRIVATE rayfarm_cli_setting_flags rayfarm::coordinator rayfarm::service
+                      rayfarm::api
                       rayfarm::trade rayfarm::net rayfarm::render rayfarm::scene rayfarm::image
                       rayfarm::util CLI11::CLI11 nlohmann_json::nlohmann_json rayfarm::warnings)
 target_compile_definitions(rayfarm PRIVATE RAYFARM_VERSION="${PROJECT_VERSION}"

@@ -1,8 +1,11 @@
 #include <atomic>
 #include <cstdio>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 
+#include "api/http_api.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/listen_endpoint.h"
@@ -23,7 +26,40 @@ struct ServeFlags {
     int workers = 0;
     int workerThreads = 1;
     int maxActiveJobs = coordinator::ServeOptions{}.maxActiveJobs;
+    std::string http = "127.0.0.1:8080";
+    std::string httpTokenFile;
+    int testWorkerDelayMs = 0;  // tests: makes local workers slow enough to be interrupted
 };
+
+// "HOST:PORT" (PORT 0: any free one) into the API's options; false when it is not that.
+bool ParseHttpAddress(const std::string& address, api::HttpApiOptions* options) {
+    const size_t colon = address.rfind(':');
+    if (colon == std::string::npos || colon == 0) return false;
+    try {
+        size_t used = 0;
+        const int port = std::stoi(address.substr(colon + 1), &used);
+        if (used != address.size() - colon - 1 || port < 0 || port > 65535) return false;
+        options->host = address.substr(0, colon);
+        options->port = port;
+        return true;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+// The token: the file's first line, which must be there and long enough not to be guessed.
+Expected<std::string> ReadToken(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) return Status::Error(path + ": cannot read the HTTP token file");
+    std::string token;
+    std::getline(in, token);
+    while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
+    if (token.size() < 16) {
+        return Status::Error(path + ": the HTTP token must be at least 16 characters (e.g. " +
+                             "head -c 24 /dev/urandom | base64 > " + path + ")");
+    }
+    return token;
+}
 
 int RunServe(const ServeFlags& flags) {
     if (flags.listen.empty() && flags.workers == 0) {
@@ -38,6 +74,20 @@ int RunServe(const ServeFlags& flags) {
             return kExitUsage;
         }
     }
+    api::HttpApiOptions http;
+    if (!ParseHttpAddress(flags.http, &http)) {
+        std::fprintf(stderr, "rayfarm: error: --http %s: expected HOST:PORT, e.g. 127.0.0.1:8080\n",
+                     flags.http.c_str());
+        return kExitUsage;
+    }
+    if (!flags.httpTokenFile.empty()) {
+        Expected<std::string> token = ReadToken(flags.httpTokenFile);
+        if (!token.ok()) {
+            std::fprintf(stderr, "rayfarm: error: %s\n", token.status().message().c_str());
+            return kExitInput;
+        }
+        http.token = *token;
+    }
     Expected<service::JobStore> store = service::JobStore::Open(flags.state);
     if (!store.ok()) {
         std::fprintf(stderr, "rayfarm: error: %s\n", store.status().message().c_str());
@@ -47,6 +97,14 @@ int RunServe(const ServeFlags& flags) {
                  service::JobStore::SchemaVersion());
     service::FarmStatusBoard status;
     std::atomic<bool> jobsChanged{false};
+    api::HttpApi server(*store, status, http, [&jobsChanged] { jobsChanged = true; });
+    if (Status started = server.Start(); !started.ok()) {
+        std::fprintf(stderr, "rayfarm: error: %s\n", started.message().c_str());
+        return kExitUsage;
+    }
+    // On stderr at every log level: scripts and tests read the port chosen for :0 here.
+    std::fprintf(stderr, "rayfarm serve: HTTP API and dashboard on http://%s:%d/\n",
+                 http.host.c_str(), server.Port());
 
     coordinator::FarmOptions options;
     options.localWorkers = flags.workers;
@@ -56,12 +114,17 @@ int RunServe(const ServeFlags& flags) {
     options.authorizedWorkersDir = flags.authorizedWorkers;
     options.insecure = flags.insecure;
     options.progressBar = false;
+    if (flags.testWorkerDelayMs > 0) {
+        options.localWorkerArgs.push_back("--test-tile-delay-ms=" +
+                                          std::to_string(flags.testWorkerDelayMs));
+    }
     coordinator::ServeOptions serve;
     serve.maxActiveJobs = flags.maxActiveJobs;
 
     const Status served =
         coordinator::ServeFarm(*store, status, options, serve, &jobsChanged, nullptr);
-    status.Close();
+    status.Close();  // wakes the event streams, so the server stops at once
+    server.Stop();
     if (!served.ok()) {
         std::fprintf(stderr, "rayfarm: error: %s\n", served.message().c_str());
         return kExitFarm;
@@ -101,6 +164,14 @@ void RegisterServeCommand(CLI::App& app, int& exitCode) {
                     "rest wait in the queue")
         ->capture_default_str()
         ->check(CLI::Range(1, 1024));
+    cmd->add_option("--http", flags->http,
+                    "HOST:PORT of the HTTP API and the dashboard (port 0: any free one); a "
+                    "host other than loopback needs --http-token")
+        ->capture_default_str();
+    cmd->add_option("--http-token", flags->httpTokenFile,
+                    "a file whose first line is the token every HTTP request must carry "
+                    "(Authorization: Bearer TOKEN; the dashboard asks for it once)");
+    cmd->add_option("--test-worker-delay-ms", flags->testWorkerDelayMs)->group("");
     cmd->callback([flags, &exitCode] { exitCode = RunServe(*flags); });
 }
 
