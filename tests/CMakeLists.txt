@@ -109,6 +109,11 @@ rayfarm_add_test(farm_service_test SOURCES service/farm_service_test.cpp farm_te
                  LIBS rayfarm::coordinator rayfarm::service rayfarm::render rayfarm::scene
                  LABELS "service;farm")
 add_dependencies(farm_service_test rayfarm-worker)
+# rayfarm serve under kill -9 mid-job, restarted on its --state, through its HTTP API.
+add_test(NAME serve_survives_kill9
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/service/serve_kill9_test.sh $<TARGET_FILE:rayfarm>
+                 ${CMAKE_SOURCE_DIR}/scenes/features/reflection_refraction.sdl)
+set_tests_properties(serve_survives_kill9 PROPERTIES LABELS "service;chaos" TIMEOUT 300)
 
 # Every C++ source formatted as .clang-format says (cmake/check_format.sh --fix formats them).
 add_test(NAME sources_are_formatted COMMAND bash ${CMAKE_SOURCE_DIR}/cmake/check_format.sh)
