@@ -12,5 +12,6 @@ void RegisterTradeCommand(CLI::App& app, int& exitCode);
 void RegisterKeygenCommand(CLI::App& app, int& exitCode);
 void RegisterBundleCommand(CLI::App& app, int& exitCode);
 void RegisterServeCommand(CLI::App& app, int& exitCode);
+void RegisterTraceCommand(CLI::App& app, int& exitCode);
 
 }  // namespace rayfarm::cli

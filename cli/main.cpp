@@ -1,5 +1,6 @@
 // rayfarm: the user's front — render a scene (in this process or on a farm), compare images,
-// convert scenes, make the farm's CURVE keys, pack a scene into one bundle file.
+// convert scenes, make the farm's CURVE keys, pack a scene into one bundle file, trace one
+// sample's rays at a pixel.
 #include <cstdio>
 #include <exception>
 
@@ -28,6 +29,7 @@ int Main(int argc, char** argv) {
     rayfarm::cli::RegisterKeygenCommand(app, exitCode);
     rayfarm::cli::RegisterBundleCommand(app, exitCode);
     rayfarm::cli::RegisterServeCommand(app, exitCode);
+    rayfarm::cli::RegisterTraceCommand(app, exitCode);
     app.parse_complete_callback([&] { rayfarm::util::InitLogging(logLevel.c_str()); });
     try {
         app.parse(argc, argv);

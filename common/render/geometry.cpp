@@ -62,6 +62,23 @@ void Geometry::MarkSeeThrough(std::vector<bool> seeThroughByMaterial) {
     impl_->seeThrough = std::move(seeThroughByMaterial);
 }
 
+Geometry::ShapeName Geometry::ShapeOf(uint32_t primitive) const {
+    const Impl& g = *impl_;
+    // The ids run over the spheres, then every mesh's triangles, then the cones, then planes.
+    uint32_t id = primitive;
+    if (id < g.spheres.size()) return {ShapeKind::kSphere, id, 0};
+    id -= uint32_t(g.spheres.size());
+    if (id < g.triangleCount) {
+        uint32_t mesh = 0;
+        while (mesh + 1 < g.meshes.size() && g.meshes[mesh + 1].firstTriangle <= id) ++mesh;
+        return {ShapeKind::kTriangle, id - g.meshes[mesh].firstTriangle, mesh};
+    }
+    id -= g.triangleCount;
+    if (id < g.cones.size()) return {ShapeKind::kCone, id, 0};
+    id -= uint32_t(g.cones.size());
+    return {ShapeKind::kPlane, id, 0};
+}
+
 Bounds3 Geometry::BoundedExtent() const { return impl_->bvh.RootBounds(); }
 
 GeometryStats Geometry::Stats() const {

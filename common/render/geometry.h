@@ -110,6 +110,17 @@ public:
     // Only where SpheresOnly.
     size_t SphereCrossings(const Ray& ray, std::span<Crossing> out) const;
 
+    // Which shape a SurfaceHit::primitive id names: its kind and its index among the shapes
+    // of that kind, in the order added; a triangle's index is within its mesh, the mesh's
+    // among the meshes. For reports (rayfarm trace), not for the hot path.
+    enum class ShapeKind { kSphere, kTriangle, kCone, kPlane };
+    struct ShapeName {
+        ShapeKind kind = ShapeKind::kSphere;
+        uint32_t index = 0;
+        uint32_t mesh = 0;  // a triangle's
+    };
+    ShapeName ShapeOf(uint32_t primitive) const;
+
     Bounds3 BoundedExtent() const;  // of all bounded primitives
     GeometryStats Stats() const;
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "common/geometry/constants.h"
@@ -793,6 +794,37 @@ TEST(Geometry, OccludedLooksThroughSeeThroughMaterials) {
     EXPECT_GT(seenThrough, 3000);  // the see-through half did block these before marking
     EXPECT_EQ(crossing, seenThrough);
     EXPECT_LT(flaggedWithoutCrossing, crossing / 20);  // the triangle filter lets few through
+}
+
+// rayfarm trace names the shape a ray hit from its primitive id: spheres, then each mesh's
+// triangles, then cones, then planes, whatever order they were added in.
+TEST(Geometry, ShapeOfNamesTheKindAndIndexOfAPrimitiveId) {
+    Geometry g;
+    g.AddPlane(Vec3(0, -5, 0), Vec3(0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 0);
+    g.AddMesh({{0, 0, -2}, {1, 0, -2}, {0, 1, -2}}, {}, {}, {0, 1, 2}, 0);
+    g.AddSphere(Vec3(10, 0, 0), 1.0f, 0);
+    g.AddMesh({{0, 0, -9}, {1, 0, -9}, {0, 1, -9}, {1, 1, -9}}, {}, {}, {0, 1, 2, 1, 3, 2}, 0);
+    g.AddCone(Vec3(-10, 0, 0), 1.0f, Vec3(-10, 2, 0), 0.5f, 0);
+    g.AddSphere(Vec3(20, 0, 0), 1.0f, 0);
+    g.Build();
+    using Kind = Geometry::ShapeKind;
+    const std::vector<std::tuple<Kind, uint32_t, uint32_t>> expected{
+        {Kind::kSphere, 0, 0},   {Kind::kSphere, 1, 0},   {Kind::kTriangle, 0, 0},
+        {Kind::kTriangle, 0, 1}, {Kind::kTriangle, 1, 1}, {Kind::kCone, 0, 0},
+        {Kind::kPlane, 0, 0}};
+    for (uint32_t id = 0; id < expected.size(); ++id) {
+        const Geometry::ShapeName shape = g.ShapeOf(id);
+        EXPECT_EQ(std::tuple(shape.kind, shape.index, shape.mesh), expected[id]) << id;
+    }
+    // And the ids are the ones hits report.
+    SurfaceHit hit;
+    ASSERT_TRUE(g.Intersect(Ray{Vec3(0.2f, 0.2f, 0), Vec3(0, 0, -1)}, hit));
+    EXPECT_EQ(g.ShapeOf(hit.primitive).kind, Kind::kTriangle);
+    EXPECT_EQ(g.ShapeOf(hit.primitive).mesh, 0u);
+    ASSERT_TRUE(g.Intersect(Ray{Vec3(30, 0, 0), Vec3(0, -1, 0)}, hit));
+    EXPECT_EQ(g.ShapeOf(hit.primitive).kind, Kind::kPlane);
+    ASSERT_TRUE(g.Intersect(Ray{Vec3(20, 0, 5), Vec3(0, 0, -1)}, hit));
+    EXPECT_EQ(g.ShapeOf(hit.primitive).index, 1u);
 }
 
 }  // namespace

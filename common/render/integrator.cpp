@@ -34,9 +34,31 @@ bool IsFinite(const Color& c) {
     return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z);
 }
 
+// What an observer is told a child ray is (ray_observer.h).
+RayKind ReflectedKind(const MaterialData& m) {
+    return m.gloss > 0.0f ? RayKind::kGloss : RayKind::kReflection;
+}
+RayKind TransmittedKind(const MaterialData& m) {
+    return m.translucency > 0.0f ? RayKind::kTranslucency : RayKind::kRefraction;
+}
+
+// Tells an observer of a ray whose nearest hit (or its absence) was found with another's.
+template <typename Observer>
+void ReportFoundRay(Observer& observer, RayKind kind, int depth, const Ray& ray,
+                    const Color& weight, bool found, const SurfaceHit& hit) {
+    observer.OpenRay(kind, depth, ray, weight);
+    if (found) {
+        observer.RayHit(hit);
+    } else {
+        observer.RayMissed();
+    }
+}
+
 }  // namespace
 
-Integrator::Integrator(const World& world, const RenderSettings& settings)
+template <typename Observer>
+IntegratorOf<Observer>::IntegratorOf(const World& world, const RenderSettings& settings,
+                                     Observer* observer)
     : world_(world),
       settings_(settings),
       camera_(world.camera, settings.width, settings.height),
@@ -49,9 +71,13 @@ Integrator::Integrator(const World& world, const RenderSettings& settings)
                  Geometry::kNoOccluder),
       cameraRays_(size_t(settings.samplesPerAxis) * size_t(settings.samplesPerAxis)),
       cameraHits_(cameraRays_.size()),
-      cameraHitFound_(cameraRays_.size()) {}
+      cameraHitFound_(cameraRays_.size()),
+      observer_(observer) {
+    if constexpr (kObserved) RAYFARM_CHECK(observer_ != nullptr);
+}
 
-void Integrator::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) const {
+template <typename Observer>
+void IntegratorOf<Observer>::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) const {
     const int n = settings_.samplesPerAxis;
     const int count = n * n;
     if (maxDepth_ < 1) {  // no eye ray at all
@@ -85,24 +111,40 @@ void Integrator::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) c
     }
     for (int s = 0; s < count; ++s) {
         ++rays.camera;
+        if constexpr (kObserved) {
+            observer_->BeginSample(s);
+            ReportFoundRay(*observer_, RayKind::kCamera, 1, cameraRays_[size_t(s)], Color(1.0f),
+                           cameraHitFound_[size_t(s)] != 0, cameraHits_[size_t(s)]);
+        }
         const Color c = cameraHitFound_[size_t(s)]
                             ? Shade(cameraRays_[size_t(s)], cameraHits_[size_t(s)], 1, Color(1.0f),
                                     kCameraPath, StratifiedSampler(pixelHash, s, n), rays)
                             : world_.background;
         // A last line of defence: the image must never hold NaN or Inf, whatever the input.
         radiance[s] = IsFinite(c) ? c : Color(0.0f);
+        if constexpr (kObserved) {
+            observer_->CloseRay(c);
+            observer_->EndSample(c, radiance[s]);
+        }
     }
 }
 
-Color Integrator::Trace(const Ray& ray, int depth, Color weight, uint64_t path,
-                        const StratifiedSampler& sampler, RayCounts& rays) const {
+template <typename Observer>
+Color IntegratorOf<Observer>::Trace(const Ray& ray, int depth, Color weight, uint64_t path,
+                                    const StratifiedSampler& sampler, RayCounts& rays) const {
     SurfaceHit hit;
-    if (!world_.geometry.Intersect(ray, hit, hitUv_)) return world_.background;
+    if (!world_.geometry.Intersect(ray, hit, hitUv_)) {
+        if constexpr (kObserved) observer_->RayMissed();
+        return world_.background;
+    }
+    if constexpr (kObserved) observer_->RayHit(hit);
     return Shade(ray, hit, depth, weight, path, sampler, rays);
 }
 
-Color Integrator::Transmittance(const Vec3& origin, const Vec3& direction, float distance,
-                                uint32_t& occluder, RayCounts& rays) const {
+template <typename Observer>
+Color IntegratorOf<Observer>::Transmittance(const Vec3& origin, const Vec3& direction,
+                                            float distance, uint32_t& occluder,
+                                            RayCounts& rays) const {
     Ray ray{origin, direction, distance};
     ++rays.shadow;
     // Any opaque surface on the way blocks the light, whatever lies before it; one any-hit
@@ -196,10 +238,11 @@ LightSample SampleSphereLight(const Frame& frame, float cosMax, float distance, 
 
 }  // namespace
 
-void Integrator::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit,
-                             const Vec3& toViewer, const MaterialData& m, int depth, uint64_t path,
-                             const StratifiedSampler& sampler, RayCounts& rays, Color& diffuse,
-                             Color& specular) const {
+template <typename Observer>
+void IntegratorOf<Observer>::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit,
+                                         const Vec3& toViewer, const MaterialData& m, int depth,
+                                         uint64_t path, const StratifiedSampler& sampler,
+                                         RayCounts& rays, Color& diffuse, Color& specular) const {
     const LightData& light = world_.lights[li];
     const Vec3& p = hit.position;
     const Vec3 toCenter = light.center - p;
@@ -233,6 +276,19 @@ void Integrator::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit
         if (cosine <= 0.0f) continue;
         const Color visible = Transmittance(OffsetRayOrigin(p, hit.geometricNormal, l), l,
                                             sample.distance, occluder, rays);
+        if constexpr (kObserved) {
+            // The ray's share of the sums below, as they are made: the same terms.
+            const float share = 1.0f / float(count);
+            Color specularTerm(0.0f);
+            if (hasSpecular) {
+                const float cosHalf = std::max(0.0f, glm::dot(lit, glm::normalize(l + toViewer)));
+                specularTerm = visible * std::pow(cosHalf, m.phongExponent);
+            }
+            observer_->ShadowRay(point ? RayKind::kShadow : RayKind::kLightSample, li,
+                                 OffsetRayOrigin(p, hit.geometricNormal, l), l, sample.distance,
+                                 visible, light.intensity * (visible * cosine) * share,
+                                 light.intensity * specularTerm * share);
+        }
         if (MaxComponent(visible) <= 0.0f) continue;
         // A point light's hint is what blocked the last shadow ray towards it at this
         // depth. Once a ray gets through, the next is most likely lit too, and testing
@@ -251,12 +307,13 @@ void Integrator::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit
 
 // One function on purpose: the reflected and the transmitted ray are decided together (total
 // internal reflection moves one's share to the other) and traced as a pair when both go on.
-void Integrator::AddReflectionAndRefraction(const Ray& ray, const SurfaceHit& hit,
-                                            const MaterialData& m, bool frontFace,
-                                            const Vec3& ngFacing, const Vec3& nsFacing, int depth,
-                                            Color weight, uint64_t path,
-                                            const StratifiedSampler& sampler, RayCounts& rays,
-                                            Color& color) const {
+template <typename Observer>
+void IntegratorOf<Observer>::AddReflectionAndRefraction(const Ray& ray, const SurfaceHit& hit,
+                                                        const MaterialData& m, bool frontFace,
+                                                        const Vec3& ngFacing, const Vec3& nsFacing,
+                                                        int depth, Color weight, uint64_t path,
+                                                        const StratifiedSampler& sampler,
+                                                        RayCounts& rays, Color& color) const {
     const Vec3& p = hit.position;
     Color kr = m.reflectivity;
     Color kt = m.transparency;
@@ -302,21 +359,47 @@ void Integrator::AddReflectionAndRefraction(const Ray& ray, const SurfaceHit& hi
         bool anyReflected, anyTransmitted;
         world_.geometry.IntersectPair(reflected, reflectedHit, anyReflected, transmitted,
                                       transmittedHit, anyTransmitted, hitUv_);
-        color += kr * (anyReflected ? Shade(reflected, reflectedHit, depth + 1, weight * kr,
-                                            reflectedPath, sampler, rays)
-                                    : world_.background);
-        color += kt * (anyTransmitted ? Shade(transmitted, transmittedHit, depth + 1, weight * kt,
-                                              transmittedPath, sampler, rays)
-                                      : world_.background);
+        if constexpr (kObserved) {
+            ReportFoundRay(*observer_, ReflectedKind(m), depth + 1, reflected, weight * kr,
+                           anyReflected, reflectedHit);
+        }
+        const Color reflectedLight = anyReflected ? Shade(reflected, reflectedHit, depth + 1,
+                                                          weight * kr, reflectedPath, sampler, rays)
+                                                  : world_.background;
+        if constexpr (kObserved) observer_->CloseRay(reflectedLight);
+        color += kr * reflectedLight;
+        if constexpr (kObserved) {
+            ReportFoundRay(*observer_, TransmittedKind(m), depth + 1, transmitted, weight * kt,
+                           anyTransmitted, transmittedHit);
+        }
+        const Color transmittedLight = anyTransmitted
+                                           ? Shade(transmitted, transmittedHit, depth + 1,
+                                                   weight * kt, transmittedPath, sampler, rays)
+                                           : world_.background;
+        if constexpr (kObserved) observer_->CloseRay(transmittedLight);
+        color += kt * transmittedLight;
     } else if (reflects) {
-        color += kr * Trace(reflected, depth + 1, weight * kr, reflectedPath, sampler, rays);
+        if constexpr (kObserved)
+            observer_->OpenRay(ReflectedKind(m), depth + 1, reflected, weight * kr);
+        const Color reflectedLight =
+            Trace(reflected, depth + 1, weight * kr, reflectedPath, sampler, rays);
+        if constexpr (kObserved) observer_->CloseRay(reflectedLight);
+        color += kr * reflectedLight;
     } else if (transmits) {
-        color += kt * Trace(transmitted, depth + 1, weight * kt, transmittedPath, sampler, rays);
+        if constexpr (kObserved) {
+            observer_->OpenRay(TransmittedKind(m), depth + 1, transmitted, weight * kt);
+        }
+        const Color transmittedLight =
+            Trace(transmitted, depth + 1, weight * kt, transmittedPath, sampler, rays);
+        if constexpr (kObserved) observer_->CloseRay(transmittedLight);
+        color += kt * transmittedLight;
     }
 }
 
-Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color weight,
-                        uint64_t path, const StratifiedSampler& sampler, RayCounts& rays) const {
+template <typename Observer>
+Color IntegratorOf<Observer>::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color weight,
+                                    uint64_t path, const StratifiedSampler& sampler,
+                                    RayCounts& rays) const {
     const MaterialData& m = world_.materials[hit.material];
     const Vec3 toViewer = -ray.direction;
     const FacingNormals n = FaceViewer(hit, toViewer, m.twoSided);
@@ -331,11 +414,15 @@ Color Integrator::Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color 
                                                           m.wrap);
     }
     Color color = texel * (m.ka * world_.ambient + m.kd * diffuse) + m.ks * specular;
+    if constexpr (kObserved) observer_->Shaded(texel, m, color);
 
     if (depth >= maxDepth_) return color;
     AddReflectionAndRefraction(ray, hit, m, n.frontFace, n.geometric, n.shading, depth, weight,
                                path, sampler, rays, color);
     return color;
 }
+
+template class IntegratorOf<NoRayObserver>;
+template class IntegratorOf<RayTree>;
 
 }  // namespace rayfarm::render

@@ -1,9 +1,12 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "common/render/camera.h"
+#include "common/render/ray_observer.h"
+#include "common/render/ray_tree.h"
 #include "common/render/sampler.h"
 #include "common/render/settings.h"
 #include "common/render/tile.h"
@@ -18,9 +21,15 @@ namespace rayfarm::render {
 // translucency 0 trace exact mirror and refraction rays, shadows are any-hit queries and only
 // the shadow rays that meet transparent surfaces walk through them.
 // Not thread-safe: one per thread (it keeps a shadow cache, which changes only speed).
-class Integrator {
+//
+// `Observer` is told of every ray traced (ray_observer.h): `rayfarm trace` prints a sample's
+// ray tree from the very code that renders it, so the two cannot drift apart. The renderer's
+// Integrator has no observer, and its code is what it was without one.
+template <typename Observer>
+class IntegratorOf {
 public:
-    Integrator(const World& world, const RenderSettings& settings);
+    // `observer` is required with an Observer, and unused without one.
+    IntegratorOf(const World& world, const RenderSettings& settings, Observer* observer = nullptr);
 
     // The radiance of each camera sample of pixel (px, py) into radiance[0 .. n*n - 1], in
     // the order of their sub-pixel cells (row-major). Each is a pure function of the pixel,
@@ -28,6 +37,8 @@ public:
     void SamplePixel(int px, int py, Color* radiance, RayCounts& rays) const;
 
 private:
+    static constexpr bool kObserved = !std::is_same_v<Observer, NoRayObserver>;
+
     Color Trace(const Ray& ray, int depth, Color weight, uint64_t path,
                 const StratifiedSampler& sampler, RayCounts& rays) const;
     Color Shade(const Ray& ray, const SurfaceHit& hit, int depth, Color weight, uint64_t path,
@@ -67,6 +78,11 @@ private:
     mutable std::vector<Ray> cameraRays_;
     mutable std::vector<SurfaceHit> cameraHits_;
     mutable std::vector<uint8_t> cameraHitFound_;
+    Observer* observer_;
 };
+
+using Integrator = IntegratorOf<NoRayObserver>;
+extern template class IntegratorOf<NoRayObserver>;
+extern template class IntegratorOf<RayTree>;
 
 }  // namespace rayfarm::render

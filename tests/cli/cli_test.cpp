@@ -208,6 +208,36 @@ TEST_F(Cli, ACropIsTheWindowOfTheWholeImageAndABadOneIsRefused) {
     EXPECT_NE(syntax.err.find("X0,Y0,X1,Y1"), std::string::npos) << syntax.err;
 }
 
+// rayfarm trace: the sample's ray tree, as text and as JSON, whose pixel value is the rendered
+// image's; a pixel outside the frame or a sample outside the pixel is refused.
+TEST_F(Cli, TracePrintsASamplesRayTreeWhosePixelIsTheImages) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    CommandResult text = Rayfarm("trace " + scene + " --pixel 16,14 --sample 3");
+    ASSERT_EQ(text.exitCode, 0) << text.err;
+    for (const char* part : {"pixel 16,14, sample 3 of 4", "#0 camera, depth 1", "hits sphere 0",
+                             "light sample", "sample colour", "pixel value"}) {
+        EXPECT_NE(text.out.find(part), std::string::npos) << part << "\n" << text.out;
+    }
+    CommandResult json = Rayfarm("trace " + scene + " --pixel 16,14 --sample 3 --format json");
+    ASSERT_EQ(json.exitCode, 0) << json.err;
+    const nlohmann::json trace = nlohmann::json::parse(json.out);
+    EXPECT_EQ(trace["rays"][0]["kind"], "camera");
+    EXPECT_EQ(trace["rays"][0]["hit"]["shape"], "sphere");
+    ASSERT_EQ(Rayfarm("render " + scene + " -o " + Path("a.exr") + " -q").exitCode, 0);
+    auto image = rayfarm::image::ReadImage(Path("a.exr"));
+    ASSERT_TRUE(image.ok()) << image.status().message();
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(trace["pixel_value"][c].get<float>(), image->at(16, 14)[c]) << c;
+    }
+    CommandResult outside = Rayfarm("trace " + scene + " --pixel 32,0");
+    EXPECT_EQ(outside.exitCode, 2);
+    EXPECT_NE(outside.err.find("outside the 32x24 frame"), std::string::npos) << outside.err;
+    CommandResult sample = Rayfarm("trace " + scene + " --pixel 0,0 --sample 4");
+    EXPECT_EQ(sample.exitCode, 2);
+    EXPECT_NE(sample.err.find("0 to 3"), std::string::npos) << sample.err;
+    EXPECT_EQ(Rayfarm("trace " + scene + " --pixel 1,2,3").exitCode, 2);
+}
+
 // A farm may mix machines with and without AVX: the BVH node test must give the same bytes
 // either way. The showcase has a mesh, spheres, planes, mirrors, glass and soft shadows.
 TEST_F(Cli, SameBytesWithSseAndAvxNodeTests) {
