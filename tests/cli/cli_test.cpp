@@ -212,13 +212,13 @@ TEST_F(Cli, ACropIsTheWindowOfTheWholeImageAndABadOneIsRefused) {
 // image's; a pixel outside the frame or a sample outside the pixel is refused.
 TEST_F(Cli, TracePrintsASamplesRayTreeWhosePixelIsTheImages) {
     const std::string scene = Write("small.sdl", kSmallScene);
-    CommandResult text = Rayfarm("trace " + scene + " --pixel 16,14 --sample 3");
+    CommandResult text = Rayfarm("trace " + scene + " --pixel 16,8 --sample 3");
     ASSERT_EQ(text.exitCode, 0) << text.err;
-    for (const char* part : {"pixel 16,14, sample 3 of 4", "#0 camera, depth 1", "hits sphere 0",
+    for (const char* part : {"pixel 16,8, sample 3 of 4", "#0 camera, depth 1", "hits sphere 0",
                              "light sample", "sample colour", "pixel value"}) {
         EXPECT_NE(text.out.find(part), std::string::npos) << part << "\n" << text.out;
     }
-    CommandResult json = Rayfarm("trace " + scene + " --pixel 16,14 --sample 3 --format json");
+    CommandResult json = Rayfarm("trace " + scene + " --pixel 16,8 --sample 3 --format json");
     ASSERT_EQ(json.exitCode, 0) << json.err;
     const nlohmann::json trace = nlohmann::json::parse(json.out);
     EXPECT_EQ(trace["rays"][0]["kind"], "camera");
@@ -227,7 +227,7 @@ TEST_F(Cli, TracePrintsASamplesRayTreeWhosePixelIsTheImages) {
     auto image = rayfarm::image::ReadImage(Path("a.exr"));
     ASSERT_TRUE(image.ok()) << image.status().message();
     for (int c = 0; c < 3; ++c) {
-        EXPECT_EQ(trace["pixel_value"][c].get<float>(), image->at(16, 14)[c]) << c;
+        EXPECT_EQ(trace["pixel_value"][c].get<float>(), image->at(16, 8)[c]) << c;
     }
     CommandResult outside = Rayfarm("trace " + scene + " --pixel 32,0");
     EXPECT_EQ(outside.exitCode, 2);
