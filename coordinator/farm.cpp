@@ -4,7 +4,6 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
-#include <random>
 
 #include "common/farm/convert.h"
 #include "common/farm/message_size.h"
@@ -25,9 +24,6 @@ constexpr std::chrono::milliseconds kPollInterval(50);
 // Messages handled before the timers are looked at again, so heartbeats and liveness keep up
 // under a flood of results (256 results take a few milliseconds to assemble).
 constexpr int kMaxMessagesPerPoll = 256;
-// Released local workers exit on their own (--once) within a round trip; this is their grace
-// before SIGTERM, then SIGKILL.
-constexpr double kLocalWorkerGraceSeconds = 2.0;
 // How long the socket may keep unsent Release messages at close, so remote workers hear that
 // the render is over: ample on any network, short enough not to delay the exit noticeably.
 constexpr int kReleaseLingerMs = 500;
@@ -38,12 +34,6 @@ constexpr double kProgressIntervalSeconds = 0.25;
 constexpr std::chrono::milliseconds kJournalSyncInterval(1000);
 // Tiles not yet rendered show in the preview as this grey.
 constexpr float kPendingGrey = 0.5f;
-
-uint64_t NewRenderId() {
-    std::random_device random;
-    return (uint64_t(random()) << 32) ^ uint64_t(random()) ^
-           uint64_t(net::Clock::now().time_since_epoch().count());
-}
 
 TileBookRules RulesOf(const FarmOptions& options, const render::RenderSettings& settings) {
     TileBookRules rules;

@@ -56,6 +56,9 @@ inline constexpr size_t kHardMaxConnectionsWithoutHello = 256;
 // Log lines caused by peers' bad messages (malformed, from unknown peers), a second; the rest
 // are counted and named by the next one.
 inline constexpr int kPeerTroubleLinesPerSecond = 10;
+// Released local workers exit on their own (--once) within a round trip; this is their grace
+// before SIGTERM, then SIGKILL.
+inline constexpr double kLocalWorkerGraceSeconds = 2.0;
 // Refusals (another protocol version) kept for the error when no worker could join.
 inline constexpr size_t kRefusalsKept = 8;
 // Warnings (a worker of another build...) kept for the output, and workers kept after they

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <random>
 
 #include "common/farm/convert.h"
 #include "common/farm/message_size.h"
@@ -19,16 +18,6 @@
 
 namespace rayfarm::coordinator {
 namespace {
-
-// Released local workers exit on their own (--once) within a round trip; this is their grace
-// before SIGTERM, then SIGKILL.
-constexpr double kLocalWorkerGraceSeconds = 2.0;
-
-uint64_t NewServiceRenderId() {
-    std::random_device random;
-    return (uint64_t(random()) << 32) ^ uint64_t(random()) ^
-           uint64_t(net::Clock::now().time_since_epoch().count());
-}
 
 Expected<scene::SceneFormat> FormatNamed(const std::string& name) {
     if (name == "sdl") return scene::SceneFormat::kSdl;
@@ -181,7 +170,7 @@ Status Coordinator::LoadJob(const service::JobSummary& summary) {
         bundle->files[file.name] = std::move(**bytes);
     }
 
-    const uint64_t renderId = NewServiceRenderId();
+    const uint64_t renderId = NewRenderId();
     RenderJob& added = AddJob(std::move(bundle), *settings, renderId,
                               int(std::clamp<int64_t>(summary.priority, INT32_MIN, INT32_MAX)));
     added.serviceJob = id;

@@ -1,5 +1,7 @@
 #include "coordinator/render_job.h"
 
+#include <chrono>
+#include <random>
 #include <utility>
 
 #include "common/farm/convert.h"
@@ -21,6 +23,12 @@ RenderJob::RenderJob(std::shared_ptr<const farm::SceneBundle> bundle,
       book(board.Add(renderId, layout.tileCount(), rules, priority)),
       ownRenderer(this->bundle, settings) {
     book.SetDealOrder(render::SpreadTileOrder(layout.tilesX(), layout.tilesY()));
+}
+
+uint64_t NewRenderId() {
+    std::random_device random;
+    return (uint64_t(random()) << 32) ^ uint64_t(random()) ^
+           uint64_t(std::chrono::steady_clock::now().time_since_epoch().count());
 }
 
 Status Prepare(RenderJob& job) {

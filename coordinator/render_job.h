@@ -77,6 +77,10 @@ struct RenderJob {
     util::Stopwatch clock;  // since the broker took the job on
 };
 
+// A render id no earlier render of this or another coordinator is likely to have had: a late
+// answer to a render that ended must not pass for one of the next (every TileKey carries it).
+uint64_t NewRenderId();
+
 // Builds the messages every worker gets and what its results are checked against, from the
 // bundle (parsed here once). Errors: a bundle that does not parse.
 Status Prepare(RenderJob& job);
