@@ -256,6 +256,13 @@ Status Coordinator::FinishJobs() {
     for (uint64_t renderId : ids) {
         RenderJob& job = *jobs_.at(renderId);
         const service::JobId id = *job.serviceJob;
+        if (job.storedState == service::JobState::kPaused) {
+            // Once its copies in flight are back, a paused job leaves the board: the store
+            // keeps its tiles and a resume loads it again, so paused jobs hold no memory
+            // however many there are.
+            if (job.book.InFlight() == 0 && job.held.empty()) DropJob(renderId);
+            continue;
+        }
         std::optional<service::JobState> end;
         std::string reason;
         if (auto failed = failedReasons_.find(renderId); failed != failedReasons_.end()) {
@@ -270,7 +277,6 @@ Status Coordinator::FinishJobs() {
             reason = std::to_string(job.layout.tileCount()) + " tiles";
         }
         if (!end) continue;
-        if (job.storedState == service::JobState::kPaused) continue;  // ends when resumed
         Expected<service::Outcome> o = service_->store->SetState(id, *end, reason);
         if (!o.ok()) return o.status();
         spdlog::info("farm: service: job {} {} ({}; {:.1f} s on the board)", id,

@@ -225,6 +225,27 @@ TEST(FarmService, APausedJobWaitsACanceledOneEndsAndTheOthersGoOn) {
     EXPECT_TRUE(SameBytes(ImageOf(*store, paused, SmallSettings(8)), LocalImage()));
 }
 
+TEST(FarmService, AJobPausedMidRenderLeavesTheBoardAndResumesToTheSameImage) {
+    TempDir dir;
+    Expected<JobStore> store = JobStore::Open(dir.path() + "/state");
+    ASSERT_TRUE(store.ok());
+    const JobId id = Submit(*store, TestBundle(), SmallSettings(8), "paused midway");
+    service::FarmStatusBoard status;
+    RunningService service(*store, status, {"--test-tile-delay-ms=50"});
+    ASSERT_TRUE(WaitFor([&] { return store->TileIndices(id)->size() >= 5; }));
+    ASSERT_EQ(*store->SetState(id, JobState::kPaused, "by test"), service::Outcome::kApplied);
+    service.Changed();
+    // Its copies in flight come back, and it holds nothing on the board any more.
+    ASSERT_TRUE(WaitFor([&] { return status.Latest().jobs.empty(); }));
+    const size_t recorded = store->TileIndices(id)->size();
+    ASSERT_LT(int(recorded), TileCountOf(SmallSettings(8)));
+    ASSERT_EQ(*store->SetState(id, JobState::kQueued, "by test"), service::Outcome::kApplied);
+    service.Changed();
+    ASSERT_TRUE(WaitFor([&] { return StateOf(*store, id) == JobState::kDone; }));
+    ASSERT_TRUE(service.Stop().ok());
+    EXPECT_TRUE(SameBytes(ImageOf(*store, id, SmallSettings(8)), LocalImage()));
+}
+
 TEST(FarmService, AJobWhoseSceneDoesNotLoadFailsWithItsReasonAndTheServiceGoesOn) {
     TempDir dir;
     Expected<JobStore> store = JobStore::Open(dir.path() + "/state");
