@@ -34,14 +34,16 @@ int Run(int jobs, double seconds) {
     using namespace rayfarm;
     Expected<service::JobStore> store = service::JobStore::OpenInMemory();
     if (!store.ok()) return std::fprintf(stderr, "%s\n", store.status().message().c_str()), 1;
-    const std::string scene = ReadFile(std::string(RAYFARM_SOURCE_DIR) + "/scenes/showcase.sdl");
+    // A scene of one file (a bundle with assets is checked the same way, blob by blob).
+    const std::string scene =
+        ReadFile(std::string(RAYFARM_SOURCE_DIR) + "/scenes/features/soft_shadows.sdl");
     const std::string hash = service::BlobHash(scene);
     if (!store->PutBlob(scene).ok()) return 1;
     render::RenderSettings settings;
     service::NewJob job;
     job.owner = "bench";
     job.settings = api::EncodeStoredSettings(settings);
-    job.bundle = {"showcase.sdl", "sdl", {{"showcase.sdl", hash}}};
+    job.bundle = {"soft_shadows.sdl", "sdl", {{"soft_shadows.sdl", hash}}};
     job.tileCount = 300;
     for (int i = 0; i < jobs; ++i) {
         job.name = "job " + std::to_string(i);
@@ -73,9 +75,9 @@ int Run(int jobs, double seconds) {
                                  {"owner", "bench"},
                                  {"settings", api::SettingsToJson(settings)},
                                  {"bundle",
-                                  {{"mainFile", "showcase.sdl"},
+                                  {{"mainFile", "soft_shadows.sdl"},
                                    {"format", "sdl"},
-                                   {"files", {{{"name", "showcase.sdl"}, {"hash", hash}}}}}}};
+                                   {"files", {{{"name", "soft_shadows.sdl"}, {"hash", hash}}}}}}};
     const std::string text = body.dump();
     int created = 0;
     const auto submitStart = Clock::now();
@@ -85,8 +87,10 @@ int Run(int jobs, double seconds) {
         ++created;
     }
     const double submitSeconds = std::chrono::duration<double>(Clock::now() - submitStart).count();
-    std::printf("POST /api/jobs (scenes/showcase.sdl, blobs stored): %.0f jobs/s (%.2f ms each)\n",
-                created / submitSeconds, 1000 * submitSeconds / created);
+    std::printf(
+        "POST /api/jobs (scenes/features/soft_shadows.sdl, blob stored): %.0f jobs/s (%.2f ms "
+        "each)\n",
+        created / submitSeconds, 1000 * submitSeconds / created);
     server.Stop();
     return 0;
 }

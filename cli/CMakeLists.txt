@@ -9,6 +9,9 @@ target_link_libraries(rayfarm_cli_setting_flags PUBLIC rayfarm::settings rayfarm
                       rayfarm::scene CLI11::CLI11 PRIVATE rayfarm::warnings)
 rayfarm_add_test(cli_setting_flags_test SOURCES render_setting_flags_test.cpp
                  LIBS rayfarm_cli_setting_flags rayfarm::farm rayfarm::scene)
+# What `rayfarm submit` sends, against the server's own submission check.
+rayfarm_add_test(cli_submission_test SOURCES submission_request_test.cpp submission_request.cpp
+                 LIBS rayfarm_cli_setting_flags rayfarm::api rayfarm::farm)
 
 file(GLOB rayfarm_cli_sources CONFIGURE_DEPENDS *.cpp)
 list(FILTER rayfarm_cli_sources EXCLUDE REGEX "(_test|render_setting_flags)\\.cpp$")
@@ -16,6 +19,7 @@ add_executable(rayfarm ${rayfarm_cli_sources})
 target_link_libraries(rayfarm PRIVATE rayfarm_cli_setting_flags rayfarm::coordinator rayfarm::service
                       rayfarm::api
                       rayfarm::trade rayfarm::net rayfarm::render rayfarm::scene rayfarm::image
-                      rayfarm::util CLI11::CLI11 nlohmann_json::nlohmann_json rayfarm::warnings)
+                      rayfarm::util rayfarm::api rayfarm::service PkgConfig::HTTPLIB CLI11::CLI11
+                      nlohmann_json::nlohmann_json rayfarm::warnings)
 target_compile_definitions(rayfarm PRIVATE RAYFARM_VERSION="${PROJECT_VERSION}"
                            RAYFARM_GIT_REV="${RAYFARM_GIT_REV}")

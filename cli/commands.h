@@ -13,5 +13,10 @@ void RegisterKeygenCommand(CLI::App& app, int& exitCode);
 void RegisterBundleCommand(CLI::App& app, int& exitCode);
 void RegisterServeCommand(CLI::App& app, int& exitCode);
 void RegisterTraceCommand(CLI::App& app, int& exitCode);
+// The clients of a rayfarm service (rayfarm serve): submit, wait, jobs, pause, resume,
+// cancel, priority.
+void RegisterSubmitCommand(CLI::App& app, int& exitCode);
+void RegisterWaitCommand(CLI::App& app, int& exitCode);
+void RegisterJobCommands(CLI::App& app, int& exitCode);
 
 }  // namespace rayfarm::cli

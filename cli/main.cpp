@@ -30,6 +30,9 @@ int Main(int argc, char** argv) {
     rayfarm::cli::RegisterBundleCommand(app, exitCode);
     rayfarm::cli::RegisterServeCommand(app, exitCode);
     rayfarm::cli::RegisterTraceCommand(app, exitCode);
+    rayfarm::cli::RegisterSubmitCommand(app, exitCode);
+    rayfarm::cli::RegisterWaitCommand(app, exitCode);
+    rayfarm::cli::RegisterJobCommands(app, exitCode);
     app.parse_complete_callback([&] { rayfarm::util::InitLogging(logLevel.c_str()); });
     try {
         app.parse(argc, argv);

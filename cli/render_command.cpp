@@ -8,6 +8,7 @@
 #include <string>
 #include <thread>
 
+#include "api/output_image.h"
 #include "cli/cli_progress.h"
 #include "cli/cli_stats.h"
 #include "cli/commands.h"
@@ -260,13 +261,12 @@ Status CheckFlags(const RenderFlags& flags, bool onFarm) {
 // Writes the image with the scene, the settings and this build in its metadata.
 Status WriteOutput(const RenderFlags& flags, const render::RenderSettings& settings,
                    const image::Image& image) {
-    image::WriteOptions write;
-    write.transfer = flags.transfer == "linear" ? image::Transfer::kLinear : image::Transfer::kSrgb;
-    write.metadata["rayfarm:scene"] = flags.scene;
-    write.metadata["rayfarm:settings"] = settings.Describe();
-    write.metadata["Software"] =
-        std::string("rayfarm ") + RAYFARM_VERSION + " (" + RAYFARM_GIT_REV + ")";
-    return image::WriteImage(flags.output, image, write);
+    // The options the service writes its final images with too: `rayfarm wait` gets these bytes.
+    return image::WriteImage(
+        flags.output, image,
+        api::RenderOutputOptions(
+            flags.scene, settings,
+            flags.transfer == "linear" ? image::Transfer::kLinear : image::Transfer::kSrgb));
 }
 
 // The closing summary on stdout (unless --quiet) and as JSON in --stats.

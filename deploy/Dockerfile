@@ -19,10 +19,11 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
 FROM debian:12-slim
 # Runtime libraries only; apt pulls in their own dependencies. libopenimageio2.4 serves the
 # image module (textures, output files), which the binaries load only when they need it;
-# libpng16-16 writes PNG without it. libsqlite3-0 and libsodium23 are rayfarm serve's store.
+# libpng16-16 writes PNG without it; cpp-httplib, SQLite and libsodium serve `rayfarm serve`
+# and the verbs that talk to it.
 RUN apt-get update -q && apt-get install -y -q --no-install-recommends \
         libzmq5 libprotobuf32 libopenimageio2.4 libpng16-16 libspdlog1.10 libfmt9 \
-        libtinyobjloader2rc10 libsqlite3-0 libsodium23 \
+        libtinyobjloader2rc10 libcpp-httplib0.11 libsqlite3-0 libsodium23 \
     && rm -rf /var/lib/apt/lists/* \
     && useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin rayfarm
 COPY --from=build /build/bin/rayfarm-worker /build/bin/rayfarm /usr/local/bin/

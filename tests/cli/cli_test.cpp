@@ -552,3 +552,28 @@ TEST_F(Cli, ABundleRendersAsItsSceneFromAnywhere) {
 }
 
 }  // namespace
+
+// The service's client verbs with no service there: exit 5, naming the URL asked, before
+// anything else; a bad command line is 2 and a scene that does not parse 3, as for render.
+TEST_F(Cli, ServiceVerbsNameTheUrlTheyCannotReach) {
+    const std::string scene = Write("small.sdl", kSmallScene);
+    const std::string broken = Write("broken.sdl", "sphere { center 0 0 0  raduis 1 }\n");
+    const std::string nobody = "http://127.0.0.1:9";  // discard: nothing listens
+    for (const std::string& verb :
+         {"submit " + scene + " --server " + nobody, "jobs --server " + nobody,
+          "pause 3 --server " + nobody, "resume 3 --server " + nobody,
+          "cancel 3 --server " + nobody, "priority 3 7 --server " + nobody,
+          "wait 3 -o " + Path("w.png") + " --server " + nobody}) {
+        CommandResult run = Rayfarm(verb);
+        EXPECT_EQ(run.exitCode, 5) << verb << "\n" << run.err;
+        EXPECT_NE(run.err.find("cannot reach the rayfarm service at " + nobody), std::string::npos)
+            << run.err;
+    }
+    CommandResult fromEnvironment = Rayfarm("jobs", "RAYFARM_SERVER=" + nobody);
+    EXPECT_NE(fromEnvironment.err.find(nobody), std::string::npos) << fromEnvironment.err;
+    EXPECT_EQ(Rayfarm("submit " + broken + " --server " + nobody).exitCode, 3);
+    EXPECT_EQ(Rayfarm("submit " + scene + " --spp 0").exitCode, 2);
+    EXPECT_EQ(Rayfarm("submit " + scene + " --server ftp://x").exitCode, 2);
+    EXPECT_EQ(Rayfarm("wait 3 -o " + Path("w.gif")).exitCode, 2);
+    EXPECT_EQ(Rayfarm("pause x").exitCode, 2);
+}
