@@ -19,7 +19,7 @@ add_executable(rayfarm ${rayfarm_cli_sources})
 target_link_libraries(rayfarm PRIVATE rayfarm_cli_setting_flags rayfarm::coordinator rayfarm::service
                       rayfarm::api
                       rayfarm::trade rayfarm::net rayfarm::render rayfarm::scene rayfarm::image
-                      rayfarm::util rayfarm::api rayfarm::service PkgConfig::HTTPLIB CLI11::CLI11
+                      rayfarm::util rayfarm::api PkgConfig::HTTPLIB CLI11::CLI11
                       nlohmann_json::nlohmann_json rayfarm::warnings)
 target_compile_definitions(rayfarm PRIVATE RAYFARM_VERSION="${PROJECT_VERSION}"
                            RAYFARM_GIT_REV="${RAYFARM_GIT_REV}")
