@@ -12,8 +12,8 @@
 #include <set>
 #include <thread>
 
+#include "api/job_image.h"
 #include "common/farm/convert.h"
-#include "common/render/assembler.h"
 #include "common/render/filter.h"
 #include "coordinator/farm_service.h"
 #include "proto/rayfarm.pb.h"
@@ -64,25 +64,11 @@ JobId Submit(JobStore& store, const farm::SceneBundle& bundle,
     return *id;
 }
 
-// The image of a finished job, from its recorded tiles alone (as the API makes it).
+// The image of a finished job, from its recorded tiles alone, as the API serves it.
 image::Image ImageOf(JobStore& store, JobId id, const render::RenderSettings& settings) {
-    render::Filter filter(settings.filter, settings.samplesPerAxis, settings.filterSigma);
-    render::FrameLayout layout(settings, filter);
-    render::Assembler assembler(layout, filter);
-    EXPECT_TRUE(store
-                    .ForEachTile(id,
-                                 [&](const service::AcceptedTile& tile) {
-                                     proto::TileResult message;
-                                     if (!message.ParseFromString(tile.result)) {
-                                         return Status::Error("tile does not parse");
-                                     }
-                                     Expected<render::TileResult> result = farm::FromProto(message);
-                                     if (!result.ok()) return result.status();
-                                     return assembler.Add(*result);
-                                 })
-                    .ok());
-    EXPECT_TRUE(assembler.Complete());
-    return assembler.Finish();
+    Expected<image::Image> image = api::AssembleFinalImage(store, id, settings);
+    EXPECT_TRUE(image.ok()) << image.status().message();
+    return image.ok() ? std::move(*image) : image::Image();
 }
 
 JobState StateOf(JobStore& store, JobId id) {
