@@ -221,9 +221,21 @@ Status Coordinator::BindAndStartLocalWorkers() {
         spdlog::get_level() <= spdlog::level::debug ? "debug" : "warn"};
     args.insert(args.end(), localWorkerCurveArgs_.begin(), localWorkerCurveArgs_.end());
     args.insert(args.end(), options_.localWorkerArgs.begin(), options_.localWorkerArgs.end());
-    const std::string binary =
+    localWorkerArgs_ = std::move(args);
+    localWorkerBinary_ =
         options_.workerBinary.empty() ? DefaultWorkerBinary() : options_.workerBinary;
-    return local_.Start(options_.localWorkers, binary, args);
+    return local_.Start(options_.localWorkers, localWorkerBinary_, localWorkerArgs_);
+}
+
+void Coordinator::RestartLocalWorkers(net::Clock::time_point now) {
+    const int missing = options_.localWorkers - local_.running();
+    if (missing <= 0 || now < nextLocalRestart_) return;
+    if (Status s = local_.Start(missing, localWorkerBinary_, localWorkerArgs_); !s.ok()) {
+        spdlog::warn("farm: service: cannot restart local workers: {}", s.message());
+    } else {
+        spdlog::info("farm: service: restarted {} local worker(s)", missing);
+    }
+    sinceLocalRestart_.Restart();
 }
 
 Expected<FarmOutput> Coordinator::Run() {
@@ -327,6 +339,7 @@ Status Coordinator::Loop() {
             SendTo(peer, beat);
         }
         if (service_) {
+            RestartLocalWorkers(now);
             RAYFARM_RETURN_IF_ERROR(FinishJobs());
             RAYFARM_RETURN_IF_ERROR(Reconcile());
             PublishStatus();
@@ -439,6 +452,17 @@ void Coordinator::CheckLocalProcesses() {
             if (w.stats.local && w.stats.pid == int(exit.pid)) gone.push_back(&w);
         }
         if (gone.empty()) spdlog::warn("farm: render {}: {}", Short(), how);
+        if (service_) {
+            if (localExits_.size() > kWarningsKept) localExits_.erase(localExits_.begin());
+            // A worker that dies young again and again (it cannot start, or a job kills it)
+            // is restarted ever more slowly, so that it cannot spin a core.
+            localRestartPause_ = sinceLocalRestart_.Seconds() < kLocalWorkerYoungSeconds
+                                     ? std::min(2 * localRestartPause_, kLocalRestartMaxSeconds)
+                                     : kLocalRestartFirstSeconds;
+            nextLocalRestart_ =
+                net::Clock::now() + std::chrono::duration_cast<net::Clock::duration>(
+                                        std::chrono::duration<double>(localRestartPause_));
+        }
         for (WorkerConnection* w : gone) {
             spdlog::warn("farm: render {}: worker {}: {}; {} tiles requeued", Short(), w->stats.id,
                          how, board_.InFlight(w->peer));

@@ -59,6 +59,11 @@ inline constexpr int kPeerTroubleLinesPerSecond = 10;
 // Released local workers exit on their own (--once) within a round trip; this is their grace
 // before SIGTERM, then SIGKILL.
 inline constexpr double kLocalWorkerGraceSeconds = 2.0;
+// A service restarts a local worker that died after a pause: the first, doubled each time
+// one dies within kLocalWorkerYoungSeconds of the last restart, up to the cap.
+inline constexpr double kLocalRestartFirstSeconds = 0.5;
+inline constexpr double kLocalRestartMaxSeconds = 60.0;
+inline constexpr double kLocalWorkerYoungSeconds = 30.0;
 // Refusals (another protocol version) kept for the error when no worker could join.
 inline constexpr size_t kRefusalsKept = 8;
 // Warnings (a worker of another build...) kept for the output, and workers kept after they
@@ -110,6 +115,9 @@ private:
     // whose key the allow-list no longer admits (farm_revocation.cpp).
     void CheckRevocations(net::Clock::time_point now);
     Status BindAndStartLocalWorkers();
+    // The service's: starts local workers again, up to options_.localWorkers, once the pause
+    // after the last death is over.
+    void RestartLocalWorkers(net::Clock::time_point now);
     // Creates the journal, or with --resume replays it into the image and the book.
     Status OpenJournal(RenderJob& job);
     void Journal(RenderJob& job, const std::string& record);
@@ -200,6 +208,11 @@ private:
     PrivateDir privateDir_;
     LocalWorkers local_;
     std::vector<std::string> localWorkerCurveArgs_;  // --key, --coordinator-key: throw-away
+    std::string localWorkerBinary_;
+    std::vector<std::string> localWorkerArgs_;  // everything after the binary
+    net::Clock::time_point nextLocalRestart_{};
+    double localRestartPause_ = kLocalRestartFirstSeconds;
+    util::Stopwatch sinceLocalRestart_;
     net::Clock::time_point nextAllowListCheck_{};
     // Connections (routing ids) whose key was revoked: whatever they send is dropped. A
     // revoked key cannot connect again, so this grows only with revocations, and is capped.

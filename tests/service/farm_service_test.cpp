@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
 #include <atomic>
 #include <chrono>
 #include <set>
@@ -249,6 +251,37 @@ TEST(FarmService, AJobWhoseSceneDoesNotLoadFailsWithItsReasonAndTheServiceGoesOn
     ASSERT_TRUE(history.ok());
     EXPECT_NE(history->back().reason.find(broken.mainFile), std::string::npos)
         << history->back().reason;
+}
+
+TEST(FarmService, RestartsLocalWorkersThatDieAndTheJobEndsWithTheSameImage) {
+    TempDir dir;
+    Expected<JobStore> store = JobStore::Open(dir.path() + "/state");
+    ASSERT_TRUE(store.ok());
+    const render::RenderSettings settings = SmallSettings(8);
+    const JobId id = Submit(*store, TestBundle(), settings, "survivor");
+    service::FarmStatusBoard status;
+    RunningService service(*store, status, {"--test-tile-delay-ms=100"});
+    // Once the job is under way, every local worker is killed as a crash would.
+    std::set<int> killed;
+    ASSERT_TRUE(WaitFor([&] {
+        Expected<std::vector<int64_t>> done = store->TileIndices(id);
+        if (!done.ok() || done->size() < 3) return false;
+        for (const service::WorkerStatus& w : status.Latest().workers) {
+            if (w.state == "working" || w.state == "idle") killed.insert(w.pid);
+        }
+        return killed.size() == 2;
+    }));
+    for (int pid : killed) ASSERT_EQ(kill(pid, SIGKILL), 0);
+    // The service starts others in their place, and they finish the job.
+    ASSERT_TRUE(WaitFor([&] { return StateOf(*store, id) == JobState::kDone; }));
+    std::set<int> finishers;
+    for (const service::WorkerStatus& w : status.Latest().workers) {
+        if (w.state == "working" || w.state == "idle") finishers.insert(w.pid);
+    }
+    ASSERT_TRUE(service.Stop().ok());
+    EXPECT_EQ(finishers.size(), 2u);
+    for (int pid : finishers) EXPECT_EQ(killed.count(pid), 0u) << "pid " << pid;
+    EXPECT_TRUE(SameBytes(ImageOf(*store, id, settings), LocalImage()));
 }
 
 }  // namespace
