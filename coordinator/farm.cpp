@@ -231,7 +231,11 @@ void Coordinator::RestartLocalWorkers(net::Clock::time_point now) {
     const int missing = options_.localWorkers - local_.running();
     if (missing <= 0 || now < nextLocalRestart_) return;
     if (Status s = local_.Start(missing, localWorkerBinary_, localWorkerArgs_); !s.ok()) {
-        spdlog::warn("farm: service: cannot restart local workers: {}", s.message());
+        // The binary went away, or fork fails: try again later, not at every turn.
+        spdlog::warn("farm: service: cannot restart local workers: {}; trying again in {:.0f} s",
+                     s.message(), kLocalRestartMaxSeconds);
+        nextLocalRestart_ = now + std::chrono::duration_cast<net::Clock::duration>(
+                                      std::chrono::duration<double>(kLocalRestartMaxSeconds));
     } else {
         spdlog::info("farm: service: restarted {} local worker(s)", missing);
     }
