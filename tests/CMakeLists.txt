@@ -115,6 +115,22 @@ add_test(NAME serve_survives_kill9
                  ${CMAKE_SOURCE_DIR}/scenes/features/reflection_refraction.sdl)
 set_tests_properties(serve_survives_kill9 PROPERTIES LABELS "service;chaos" TIMEOUT 300)
 
+# The dashboard in headless Chromium (tests/web/): against rayfarm serve and a real worker, a job
+# watched, paused and resumed from the page and its image read through the API (render), and the
+# page's load among 5,000 jobs (many-jobs). They skip, saying why, where Chromium and chromedriver
+# are not installed (exit 77); deploy/install-deps.sh installs them. One at a time: many-jobs
+# measures the page's load time, which the other's browser and worker would disturb.
+foreach(scenario render many-jobs)
+    add_test(NAME web_dashboard_${scenario}
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard_browser_test.py ${scenario}
+                     $<TARGET_FILE:rayfarm> $<TARGET_FILE:rayfarm-worker>
+                     ${CMAKE_CURRENT_SOURCE_DIR}/data/farm/features.sdl)
+    set_tests_properties(web_dashboard_${scenario} PROPERTIES LABELS "web" SKIP_RETURN_CODE 77
+                         RESOURCE_LOCK web_browser)
+endforeach()
+set_tests_properties(web_dashboard_render PROPERTIES TIMEOUT 300)
+set_tests_properties(web_dashboard_many-jobs PROPERTIES TIMEOUT 600)
+
 # Every C++ source formatted as .clang-format says (cmake/check_format.sh --fix formats them).
 add_test(NAME sources_are_formatted COMMAND bash ${CMAKE_SOURCE_DIR}/cmake/check_format.sh)
 set_tests_properties(sources_are_formatted PROPERTIES LABELS "lint")

@@ -44,7 +44,7 @@ class Chromium:
     """chromedriver and the headless Chromium it starts, stopped together by close()."""
 
     def __init__(self, driver_path, chromium_path, profile_dir, started, width=1440,
-                 height=900, timeout=30):
+                 height=1000, timeout=30):
         self.port = free_port()
         self.base = f"http://127.0.0.1:{self.port}"
         self.session = None
@@ -113,6 +113,11 @@ class Chromium:
 
     def click(self, element):
         self._call("POST", self._s(f"/element/{element}/click"), {})
+
+    def type_into(self, element, text):
+        """Empties a field and types `text` into it, as a user's keys would."""
+        self._call("POST", self._s(f"/element/{element}/clear"), {})
+        self._call("POST", self._s(f"/element/{element}/value"), {"text": text})
 
     def text(self, element):
         return self._call("GET", self._s(f"/element/{element}/text"))

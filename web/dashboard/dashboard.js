@@ -640,7 +640,7 @@
         const rays = live.reduce((sum, w) => sum + (w.raysPerSecond || 0), 0);
         const threads = live.reduce((sum, w) => sum + (w.threads || 0), 0);
         setText($("farm-summary"), `${live.length} worker${live.length === 1 ? "" : "s"}, ` +
-                                       `${threads} threads, ${formatRate(rays)} rays/s`);
+                                       `${threads} thread${threads === 1 ? "" : "s"}, ${formatRate(rays)} rays/s`);
     }
     const refreshWorkers = throttled(loadWorkers, kWorkersEveryMs);
 
