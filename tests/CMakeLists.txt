@@ -39,11 +39,12 @@ add_test(NAME deploy_runtime_packages_cover_every_library
 set_tests_properties(deploy_runtime_packages_cover_every_library PROPERTIES LABELS "deploy")
 
 # deploy/slurm/ for real (tests/slurm/): a one-node Slurm cluster (munged, slurmctld, slurmd
-# from Debian) started in a temporary folder on loopback; the workers as a job array, and the
+# from Debian) started in a temporary folder on loopback; the workers as a job array (for a
+# one-shot render, and long-lived for `rayfarm serve` and two jobs submitted to it), and the
 # one-node allocation script, must each give the single-process image. They need root and Slurm
 # (deploy/install-deps.sh installs it) and skip, saying why, without them (exit 77). One at a
 # time: each cluster takes the machine's two CPUs.
-foreach(scenario array allocation)
+foreach(scenario array allocation serve)
     add_test(NAME slurm_${scenario}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/farm_slurm_test.sh ${scenario}
                      $<TARGET_FILE:rayfarm> $<TARGET_FILE:rayfarm-worker>

@@ -1,14 +1,16 @@
 #!/bin/bash
 # Workers as a Slurm job array, for a coordinator that runs outside the allocation (a
-# `rayfarm render --listen` on a login or service node): one rayfarm-worker per array task,
-# on the CPUs Slurm gives that task. The array can start before the coordinator or after it.
+# `rayfarm serve`, or a one-shot `rayfarm render --listen`, on a login or service node): one
+# rayfarm-worker per array task, on the CPUs Slurm gives that task. The array can start before
+# the coordinator or after it.
 #   sbatch --array=0-15 --cpus-per-task=8 deploy/slurm/rayfarm-workers.sbatch tcp://render-host:5555
+#   RAYFARM_ONCE=0 sbatch --array=0-15 ... rayfarm-workers.sbatch tcp://farm-host:5555  (for serve)
 # Every argument after the endpoint goes to each worker (e.g. --max-spp 16).
 # Keys: $RAYFARM_KEYS (default ~/.rayfarm, on the shared file system, mode 0700) holds worker.key
 # and coordinator.pub, made once with rayfarm keygen (deploy/README.md, "Keys").
 # RAYFARM_ONCE=0 keeps each worker for the coordinator's next render too (until the array is
-# cancelled or its time runs out); by default a worker exits when its render is over, so the
-# array ends with it.
+# cancelled or its time runs out): the mode for `rayfarm serve`, whose workers take job after
+# job. By default a worker exits when its render is over, so the array ends with it.
 #SBATCH --job-name=rayfarm-workers
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=4

@@ -9,6 +9,11 @@
 #               both array tasks must have rendered tiles
 #   allocation  deploy/slurm/rayfarm.sbatch as a one-node `sbatch --nodes=1` job: the
 #               coordinator in the batch step and one worker beside it, started by srun
+#   serve       a long-lived `rayfarm serve` outside Slurm (CURVE keys of the run, the HTTP
+#               API on loopback) and rayfarm-workers.sbatch as a long-lived array
+#               (RAYFARM_ONCE=0); two jobs submitted with `rayfarm submit` one after the
+#               other, each read with `rayfarm wait -o`: the same workers render both, and
+#               stay until `scancel` of the array; then serve is stopped with SIGTERM
 # The times from the test's start to the node idle, and to the end, are printed.
 #
 # Needs root (slurmd starts jobs as their owner) and Slurm and munge (deploy/install-deps.sh
@@ -16,19 +21,19 @@
 # fails the test with the tail of its log. Every daemon, job step and task it starts is gone on
 # every exit path, and no run outlives its own budget (below ctest's timeout, so the trap runs).
 #
-# Usage: farm_slurm_test.sh array|allocation RAYFARM RAYFARM_WORKER SCENE
+# Usage: farm_slurm_test.sh array|allocation|serve RAYFARM RAYFARM_WORKER SCENE
 set -u -o pipefail
 export LC_ALL=C  # a dot in every number we print
 
 readonly kSkip=77
 readonly kBudgetSeconds=150
 if [ $# -ne 4 ]; then
-    echo "usage: $0 array|allocation RAYFARM RAYFARM_WORKER SCENE" >&2
+    echo "usage: $0 array|allocation|serve RAYFARM RAYFARM_WORKER SCENE" >&2
     exit 2
 fi
 readonly scenario=$1
 case $scenario in
-    array | allocation) ;;
+    array | allocation | serve) ;;
     *) echo "$0: unknown scenario '$scenario'" >&2; exit 2 ;;
 esac
 rayfarm=$(readlink -f "$2")
@@ -116,7 +121,9 @@ stop_pids() {  # SIGTERM, three seconds to go quietly, then SIGKILL
 }
 cleanup() {
     local rc=$? file pids=() since=$EPOCHREALTIME
-    trap - EXIT INT TERM
+    trap - EXIT INT TERM HUP
+    # A reader gone (a closed pipe) must not end the cleanup half way: writes then just fail.
+    trap '' PIPE
     # The jobs first, while slurmctld can still end them in order.
     if [ -s "$conf" ] && [ -f "$work/pids/slurmctld.pid" ]; then
         slurm scancel --full --quiet --user root >/dev/null 2>&1
@@ -136,6 +143,8 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
+trap 'exit 129' HUP
+trap 'exit 141' PIPE
 
 readonly deadline=$((SECONDS + kBudgetSeconds))
 # Runs "$@" (a command) until it succeeds, every 0.1 s, for at most $1 seconds and never past
@@ -245,14 +254,24 @@ wait_until 30 node_idle || fail "node $host is not idle 30 s after the start (st
 idle_after=$(elapsed)
 say "node $host idle ${idle_after} s after the test started (slurmctld :$ctld_port, slurmd :$slurmd_port)"
 
-# Every port of the daemons on loopback only (local address 127.x.x.x in /proc/net/tcp).
-listening=$(awk '$4 == "0A" { print $2 }' /proc/net/tcp; awk '$4 == "0A" { print $2 }' /proc/net/tcp6)
-for port in $ctld_port $slurmd_port; do
-    hex=$(printf '%04X' "$port")
-    addresses=$(grep ":$hex$" <<<"$listening" | cut -d: -f1 | sort -u)
-    [ -n "$addresses" ] || fail "nothing listens on port $port"
-    [ "$addresses" = 0100007F ] || fail "port $port listens on $addresses, not on 127.0.0.1 only"
-done
+# Fails unless each port given listens, on 127.0.0.1 only (local address 0100007F in
+# /proc/net/tcp, and nothing in /proc/net/tcp6).
+listen_addresses() {  # PORT: the local addresses listening on it, in /proc/net's hex
+    local hex
+    hex=$(printf '%04X' "$1")
+    { awk '$4 == "0A" { print $2 }' /proc/net/tcp; awk '$4 == "0A" { print $2 }' /proc/net/tcp6; } |
+        grep ":$hex$" | cut -d: -f1 | sort -u
+}
+listening_on() { [ -n "$(listen_addresses "$1")" ]; }
+expect_loopback_only() {
+    local port addresses
+    for port in "$@"; do
+        addresses=$(listen_addresses "$port")
+        [ -n "$addresses" ] || fail "nothing listens on port $port"
+        [ "$addresses" = 0100007F ] || fail "port $port listens on $addresses, not on 127.0.0.1 only"
+    done
+}
+expect_loopback_only "$ctld_port" "$slurmd_port"
 
 # ---- keys (deploy/README.md, "Keys"): the layout both batch scripts expect in $RAYFARM_KEYS
 keys=$work/keys
@@ -341,6 +360,121 @@ allocation)
     tiles=${records##*:}
     [ "$tiles" = $kTiles ] || fail "worker $id rendered $tiles tiles, not all $kTiles"
     say "farm image after $rendered s; worker $id rendered all $tiles tiles" ;;
+serve)
+    # A second job of another shape, so that each job's image is checked against its own.
+    image_b=(--width 48 --height 64 --spp 1 --tile 8)
+    timeout 60 "$rayfarm" render "$scene" -o "$work/single-b.png" "${image_b[@]}" --threads 2 \
+        --quiet || fail "the single-process render of the second job failed"
+    start serve env TZ=UTC "$rayfarm" --log-level info serve --state "$work/serve-state" \
+        --listen "tcp://127.0.0.1:$farm_port" --key "$keys/coordinator.key" \
+        --authorized-workers "$keys/authorized-workers" --http 127.0.0.1:0
+    # serve prints the HTTP port it bound (":0" asks for any free one) on stderr.
+    http_port_known() {
+        exited "$(pid_of serve)" && fail "rayfarm serve exited at start"
+        http_port=$(sed -n 's|^rayfarm serve: HTTP API and dashboard on http://127.0.0.1:\([0-9]*\)/$|\1|p' \
+                        "$work/log/serve.stderr")
+        [ -n "$http_port" ]
+    }
+    wait_until 20 http_port_known || fail "rayfarm serve printed no HTTP address within 20 s"
+    server=http://127.0.0.1:$http_port
+    # serve binds the farm's port after the HTTP one.
+    wait_until 10 listening_on "$farm_port" || fail "rayfarm serve does not listen on :$farm_port"
+    expect_loopback_only "$farm_port" "$http_port"
+    say "rayfarm serve up $(elapsed) s after the start (farm :$farm_port, HTTP :$http_port)"
+    # GET /api/workers as lines "PID ID STATE TILES", on the standard library.
+    workers_table() {
+        timeout 10 python3 -c '
+import json, sys, urllib.request
+with urllib.request.urlopen(sys.argv[1] + "/api/workers", timeout=5) as answer:
+    for w in json.load(answer)["workers"]:
+        print(w["pid"], w["id"], w["state"], w["tiles"])' "$server"
+    }
+    submitted=$(env "${job_env[@]}" RAYFARM_ONCE=0 timeout 20 sbatch --parsable --array=0-1 \
+                    --cpus-per-task=1 --time=5 --chdir="$work" \
+                    --output="$work/out/array-%A_%a.log" "$deploy/rayfarm-workers.sbatch" \
+                    "tcp://127.0.0.1:$farm_port" --test-tile-delay-ms $kTileDelayMs) ||
+        fail "sbatch --array=0-1 failed"
+    job=${submitted%%;*}
+    say "long-lived array job $job submitted $(elapsed) s after the start"
+    # Each task's worker pid, from the first line of its log.
+    task_pid() {
+        sed -n 's/^rayfarm-workers: array task .* worker pid \([0-9]*\)$/\1/p' \
+            "$work/out/array-${job}_$1.log" 2>/dev/null
+    }
+    # Both tasks' workers joined under the key "worker" (so over CURVE), as /api/workers says.
+    both_are() {  # STATE: true when both tasks' workers are in it (one read of the API)
+        local task pid table
+        table=$(workers_table 2>/dev/null) || return 1
+        for task in 0 1; do
+            pid=$(task_pid $task)
+            [ -n "$pid" ] || return 1
+            grep -q "^$pid worker/w[0-9]* $1 " <<<"$table" || return 1
+        done
+    }
+    both_joined() { both_are idle; }
+    wait_until 40 both_joined ||
+        fail "the array's two workers did not both join rayfarm serve within 40 s:" \
+             "$(workers_table 2>&1 | tr '\n' ';')"
+    say "both array tasks' workers joined $(elapsed) s after the start"
+    tiles_of_array() {  # the tiles the two tasks' workers rendered, every job together
+        local table
+        table=$(workers_table) || return 1
+        awk -v a="$(task_pid 0)" -v b="$(task_pid 1)" \
+            '$1 == a || $1 == b { sum += $4 } END { print sum + 0 }' <<<"$table"
+    }
+    # Job by job: submit, then `rayfarm wait -o`, which returns when the image is written.
+    render_job() {  # NAME OUTPUT FLAGS...
+        local name=$1 output=$2 id since=$EPOCHREALTIME
+        shift 2
+        id=$(timeout 30 "$rayfarm" submit "$scene" "$@" --name "$name" --owner slurm-test \
+                 --server "$server") || fail "rayfarm submit of $name failed"
+        [[ $id =~ ^[0-9]+$ ]] || fail "rayfarm submit of $name printed '$id', not a job id"
+        timeout 60 "$rayfarm" wait "$id" -o "$output" --quiet --server "$server" ||
+            fail "rayfarm wait $id ($name) failed or took over 60 s"
+        say "job $id ($name): submitted and its image written in" \
+            "$(awk -v a="$since" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.2f", b - a }') s"
+    }
+    # serve publishes its workers' counts every moment, not at each tile: read them until due.
+    array_tiles_reach() {  # N: true once the array's workers have N tiles or more
+        tiles=$(tiles_of_array 2>/dev/null) && [ "$tiles" -ge "$1" ]
+    }
+    render_job first "$work/farm.png" "${kImage[@]}"
+    wait_until 10 array_tiles_reach $kTiles ||
+        fail "the array's workers rendered ${tiles:-?} tiles of the first job's $kTiles"
+    tiles_first=$tiles
+    # Long-lived: both tasks still run, the same workers still connected, idle again.
+    running=$(slurm squeue --noheader --jobs "$job" --states RUNNING --format %i | wc -l)
+    [ "$running" = 2 ] || fail "after the first job $running array task(s) run, not 2"
+    wait_until 10 both_joined ||
+        fail "after the first job the array's workers are not both idle in serve:" \
+             "$(workers_table 2>&1 | tr '\n' ';')"
+    render_job second "$work/farm-b.png" "${image_b[@]}"
+    tiles_b=$(((48 / 8) * (64 / 8)))
+    wait_until 10 array_tiles_reach $((tiles_first + tiles_b)) ||
+        fail "the array's workers rendered $((${tiles:-0} - tiles_first)) tiles of the second" \
+             "job's $tiles_b"
+    cmp -s "$work/single-b.png" "$work/farm-b.png" ||
+        fail "the second job's image differs from the single-process image:" \
+             "$("$rayfarm" compare "$work/single-b.png" "$work/farm-b.png" | tr '\n' ' ')"
+    summary=$(workers_table | awk '{ printf " %s (pid %s) %s tiles;", $2, $1, $4 }')
+    rendered=$(elapsed)
+    # scancel: each worker gets SIGTERM, says goodbye (serve marks it "left"), and exits.
+    cancelled=$EPOCHREALTIME
+    slurm scancel "$job" || fail "scancel $job failed"
+    wait_until 40 job_gone "$job" || fail "the array $job is still there 40 s after scancel"
+    states=$(slurm scontrol --oneliner show job "$job" | grep -o 'JobState=[A-Z_]*' | sort -u)
+    [ "$states" = JobState=CANCELLED ] ||
+        fail "after scancel the array's tasks are $(tr '\n' ' ' <<<"$states"), not CANCELLED"
+    gone_after=$(awk -v a="$cancelled" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.2f", b - a }')
+    wait_until 10 both_are left || fail "serve does not show both workers left after scancel:" \
+                                    "$(workers_table 2>&1 | tr '\n' ';')"
+    # serve stops on SIGTERM, with status 0.
+    kill -TERM "$(pid_of serve)"
+    wait_until 15 exited "$(pid_of serve)" || fail "rayfarm serve still runs 15 s after SIGTERM"
+    wait "$(pid_of serve)"
+    status=$?
+    [ $status -eq 0 ] || fail "rayfarm serve exited with status $status after SIGTERM"
+    say "two jobs done after $rendered s;$summary array cancelled in $gone_after s; serve stopped" ;;
 esac
 
 [ -s "$work/farm.png" ] || fail "the farm wrote no image"
