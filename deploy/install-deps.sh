@@ -28,6 +28,7 @@ packages=(
     llvm-14                                # llvm-symbolizer: sanitizer reports name the lines
     slurmctld slurmd slurm-client munge    # a one-node Slurm the deploy test starts (deploy/slurm/)
     chromium chromium-driver python3       # the dashboard's browser test (web/, ctest -L web)
+    python3-yaml                           # the deploy/k8s/ check (clang-tidy-14 pulls it in too)
 )
 
 if [ "${1:-}" = "--list" ]; then

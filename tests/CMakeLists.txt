@@ -38,6 +38,15 @@ add_test(NAME deploy_runtime_packages_cover_every_library
                  $<TARGET_FILE:rayfarm_image_oiio>)
 set_tests_properties(deploy_runtime_packages_cover_every_library PROPERTIES LABELS "deploy")
 
+# deploy/k8s/ without a cluster: every document parses, every flag of its command lines is one
+# the built programs' --help lists, mounts, Secrets, Services and probes fit together, and the
+# probes' path answers a real `rayfarm serve` without its token.
+add_test(NAME deploy_k8s_manifests_match_the_programs
+         COMMAND python3 ${CMAKE_SOURCE_DIR}/deploy/check-k8s-manifests.py
+                 $<TARGET_FILE:rayfarm> $<TARGET_FILE:rayfarm-worker>)
+set_tests_properties(deploy_k8s_manifests_match_the_programs PROPERTIES LABELS "deploy"
+                     TIMEOUT 60)
+
 # deploy/slurm/ for real (tests/slurm/): a one-node Slurm cluster (munged, slurmctld, slurmd
 # from Debian) started in a temporary folder on loopback; the workers as a job array (for a
 # one-shot render, and long-lived for `rayfarm serve` and two jobs submitted to it), and the
