@@ -636,17 +636,24 @@ TEST(HttpApiHostile, GarbageNeverCrashesTheService) {
     TestServer server;
     httplib::Client raw("127.0.0.1", server.api().Port());
     raw.set_read_timeout(5);
-    // A chunked body: no length to bound it by.
-    httplib::Result chunked = raw.Post(
-        "/api/jobs",
-        [](size_t offset, httplib::DataSink& sink) {
-            if (offset == 0) sink.write("{\"a\":1}", 7);
-            sink.done();
-            return true;
-        },
-        kJson);
-    ASSERT_TRUE(chunked);
-    EXPECT_EQ(chunked->status, 411);
+    // A chunked body: no length to bound it by. The service answers 411 and closes without
+    // reading the body, so on a loaded machine the client can still be writing when the
+    // connection goes, and sees no answer at all: a few tries, each of which must be a 411.
+    int answered = 0;
+    for (int attempt = 0; attempt < 5 && answered == 0; ++attempt) {
+        httplib::Result chunked = raw.Post(
+            "/api/jobs",
+            [](size_t offset, httplib::DataSink& sink) {
+                if (offset == 0) sink.write("{\"a\":1}", 7);
+                sink.done();
+                return true;
+            },
+            kJson);
+        if (!chunked) continue;
+        ++answered;
+        EXPECT_EQ(chunked->status, 411);
+    }
+    ASSERT_EQ(answered, 1) << "no answer to a chunked upload in 5 tries";
     EXPECT_EQ(server.Client()->Get("/no/such/route")->status, 404);
     EXPECT_EQ(server.Client()->Post("/api/jobs", "\xff\xfe\x00", kJson)->status, 400);
     EXPECT_EQ(server.Client()->Post("/api/jobs", R"({"name":5})", kJson)->status, 400);
