@@ -630,6 +630,10 @@ Status HttpApi::Start() {
         int yes = 1;
         ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
     });
+    // httplib writes a reply's header and body apart; with Nagle on, the body waits for the
+    // client's delayed ACK of the header, 40 ms on Linux, on every request of a kept-alive
+    // connection (a browser's, the benchmarks'). Accepted sockets inherit it from this one.
+    s.server.set_tcp_nodelay(true);
     // Idle keep-alive connections hold a thread: let them go soon, and so bound Stop.
     s.server.set_keep_alive_timeout(1);
     s.server.set_read_timeout(10);

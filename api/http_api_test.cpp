@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "api/output_image.h"
 #include "api/test_server.h"
@@ -199,6 +201,27 @@ TEST(HttpApiJobs, UnknownJobsAre404) {
     httplib::Result r = client->Put("/api/jobs/7/priority", R"({"priority":1})", kJson);
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 404);
+}
+
+// A reply's header and body go out apart; with Nagle on, the body of every reply on a kept-alive
+// connection waited for the client's delayed ACK (40 ms on Linux): 25 requests a second at most.
+TEST(HttpApiJobs, KeptAliveRequestsAreNotHeldByNagle) {
+    TestServer server;
+    auto client = server.Client();
+    client->set_keep_alive(true);
+    std::vector<double> milliseconds;
+    for (int i = 0; i < 21; ++i) {
+        const auto start = std::chrono::steady_clock::now();
+        httplib::Result r = client->Get("/api/jobs?limit=1");
+        ASSERT_TRUE(r);
+        ASSERT_EQ(r->status, 200);
+        milliseconds.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                .count());
+    }
+    std::sort(milliseconds.begin(), milliseconds.end());
+    // Well under a millisecond on a quiet machine; the median stays far below 40 ms on a busy one.
+    EXPECT_LT(milliseconds[milliseconds.size() / 2], 20.0);
 }
 
 TEST(HttpApiJobs, PauseResumeCancelFollowTheStateGraph) {
