@@ -12,6 +12,9 @@ rayfarm_add_test(cli_setting_flags_test SOURCES render_setting_flags_test.cpp
 # What `rayfarm submit` sends, against the server's own submission check.
 rayfarm_add_test(cli_submission_test SOURCES submission_request_test.cpp submission_request.cpp
                  LIBS rayfarm_cli_setting_flags rayfarm::api rayfarm::farm)
+# Who a job names as its owner when --owner is not given.
+rayfarm_add_test(cli_default_owner_test SOURCES default_owner_test.cpp default_owner.cpp
+                 LIBS rayfarm::util)
 
 file(GLOB rayfarm_cli_sources CONFIGURE_DEPENDS *.cpp)
 list(FILTER rayfarm_cli_sources EXCLUDE REGEX "(_test|render_setting_flags)\\.cpp$")

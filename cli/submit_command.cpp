@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/default_owner.h"
 #include "cli/exit_codes.h"
 #include "cli/job_wait.h"
 #include "cli/render_setting_flags.h"
@@ -72,11 +73,7 @@ int RunSubmit(const SubmitFlags& flags) {
     if (!scene.ok()) return Fail(scene.status().message(), kExitInput);
     const render::RenderSettings settings = MergeSettings(flags.settings, scene->image);
     if (Status s = CheckMergedSettings(settings); !s.ok()) return Fail(s.message(), kExitUsage);
-    std::string owner = flags.owner;
-    if (owner.empty()) {
-        const char* user = std::getenv("USER");
-        owner = user != nullptr ? user : "";
-    }
+    const std::string owner = flags.owner.empty() ? DefaultOwner(std::getenv("USER")) : flags.owner;
     const SubmissionRequest request =
         BuildSubmission(scene->bundle, settings, flags.name, owner, flags.priority);
 
@@ -129,7 +126,8 @@ void RegisterSubmitCommand(CLI::App& app, int& exitCode) {
         ->capture_default_str()
         ->check(CLI::IsMember({"srgb", "linear"}));
     cmd->add_option("--name", flags->name, "the job's name (default: the scene)");
-    cmd->add_option("--owner", flags->owner, "who submits it (default: $USER)");
+    cmd->add_option("--owner", flags->owner,
+                    "who submits it (default: $USER, else this account's name)");
     cmd->add_option("--priority", flags->priority, "higher is served first")
         ->capture_default_str()
         ->check(CLI::Range(int64_t(-1000000000), int64_t(1000000000)));
