@@ -57,6 +57,9 @@ int Run(int jobs, double seconds) {
         return std::fprintf(stderr, "%s\n", s.message().c_str()), 1;
     httplib::Client client("127.0.0.1", server.Port());
     client.set_keep_alive(true);
+    // httplib sends a request's header and body apart: without this a POST's body would wait
+    // for the server's delayed ACK (40 ms), which a browser's or curl's request never does.
+    client.set_tcp_nodelay(true);
 
     int requests = 0;
     size_t bytes = 0;

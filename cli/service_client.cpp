@@ -34,6 +34,9 @@ Expected<ServiceClient> ServiceClient::Connect(const std::string& url) {
     }
     auto client = std::make_unique<httplib::Client>(url);
     if (!client->is_valid()) return Status::Error("--server " + url + ": not a usable URL");
+    // httplib sends a request's header and body apart; Nagle would hold a body back until
+    // the service's ACK of the header, up to its 40 ms delayed ACK.
+    client->set_tcp_nodelay(true);
     client->set_connection_timeout(5);
     client->set_read_timeout(60);
     client->set_write_timeout(60);
