@@ -157,7 +157,9 @@ void ReopenAfterRestart(benchmark::State& state, Durability durability) {
 void Register() {
     for (Durability mode : {Durability::kOff, Durability::kNormal, Durability::kFull}) {
         const std::string name = ModeName(mode);
+        // 256 bytes: a 4-pixel tile's result, 4 KiB: a 16-pixel one (3.1 KB), 32 KiB: larger.
         benchmark::RegisterBenchmark(("RecordTile/" + name).c_str(), RecordTile, mode)
+            ->Arg(256)
             ->Arg(4096)
             ->Arg(32768)
             ->MinTime(0.5)
