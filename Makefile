@@ -88,3 +88,10 @@ REPEATS ?= 3
 .PHONY: bench-farm
 bench-farm: build
 	REPEATS=$(REPEATS) BUILD=$(BUILD) bash bench/farm.sh
+
+# The service's measures on this machine (bench/service.py): jobs/s accepted, restart to
+# resume with 100 jobs queued, the coordinator's CPU per tile with and without the store.
+RUNS ?= 5
+.PHONY: bench-service
+bench-service: configure
+	RUNS=$(RUNS) cmake --build $(BUILD) -j $(JOBS) --target bench-service

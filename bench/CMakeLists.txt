@@ -45,3 +45,14 @@ target_link_libraries(rayfarm-bench-api PRIVATE rayfarm::api PkgConfig::HTTPLIB 
                       rayfarm::warnings)
 target_compile_definitions(rayfarm-bench-api PRIVATE RAYFARM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set_source_files_properties(api_bench.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+
+# The service's measures (bench/NOTES.md, "The service"): jobs/s accepted, submission to first
+# tile, restart to resume with 100 jobs queued, the coordinator's CPU per tile with and without
+# the store, all against a real `rayfarm serve`, so a script that times whole processes.
+# `cmake --build build --target bench-service` (RUNS=N in the environment; default 5).
+add_custom_target(bench-service
+                  COMMAND ${CMAKE_COMMAND} -E env BUILD=${CMAKE_BINARY_DIR} python3
+                          ${CMAKE_CURRENT_SOURCE_DIR}/service.py
+                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  USES_TERMINAL)
+add_dependencies(bench-service rayfarm rayfarm-worker)
