@@ -18,8 +18,10 @@ cleanup() {
 trap cleanup EXIT
 
 start_serve() {  # LOG
+    # 100 ms a tile: the 80 tiles take 4 s or more, so the kill after the 12th comes in the
+    # middle even when a busy machine holds this script back a second or two.
     "$rayfarm" serve --state "$work/state" --workers 2 --http 127.0.0.1:0 \
-        --test-worker-delay-ms 40 2> "$1" &
+        --test-worker-delay-ms 100 2> "$1" &
     serve_pid=$!
     for _ in $(seq 100); do
         port=$(sed -n 's|.*http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$1")
