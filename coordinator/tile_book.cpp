@@ -48,17 +48,32 @@ void TileBook::SetDealOrder(const std::vector<int>& order) {
 void TileBook::Join(const std::string& peer, const std::string& name) {
     WorkerBook worker;
     worker.name = name;
-    worker.blocked =
-        std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) != blockedPeers_.end();
+    if (const Departed* departed = FindDeparted(peer)) {
+        worker.blocked = departed->blocked;
+        worker.liar = departed->liar;
+        std::erase_if(departed_, [&](const Departed& d) { return d.peer == peer; });
+    }
     workers_.insert_or_assign(peer, std::move(worker));
-    names_[peer] = name;
 }
 
 void TileBook::Leave(const std::string& peer) {
     WorkerBook* worker = Find(peer);
     if (!worker) return;
     VoidCopies(peer, *worker);
+    RememberDeparted({peer, worker->name, worker->blocked, worker->liar});
     workers_.erase(peer);
+}
+
+const TileBook::Departed* TileBook::FindDeparted(const std::string& peer) const {
+    auto it = std::find_if(departed_.begin(), departed_.end(),
+                           [&](const Departed& d) { return d.peer == peer; });
+    return it == departed_.end() ? nullptr : &*it;
+}
+
+void TileBook::RememberDeparted(Departed departed) {
+    std::erase_if(departed_, [&](const Departed& d) { return d.peer == departed.peer; });
+    departed_.push_back(std::move(departed));
+    if (departed_.size() > kDepartedWorkersKept) departed_.pop_front();
 }
 
 void TileBook::TakeOff(WorkerBook& worker, int index) {
@@ -149,7 +164,7 @@ void TileBook::Checked(int tileIndex, bool same) {
     spdlog::warn(
         "farm: render {}: tile {}: the results of workers {} and {} differ; the "
         "coordinator renders it to tell which lied",
-        farm::ShortRenderId(renderId_), tileIndex, names_[tile.claimedBy], names_[tile.checker]);
+        farm::ShortRenderId(renderId_), tileIndex, NameOf(tile.claimedBy), NameOf(tile.checker));
     RenderHere(tileIndex);
 }
 
@@ -193,20 +208,20 @@ void TileBook::RenderHere(int index) {
 }
 
 void TileBook::Distrust(const std::string& peer, const std::string& why) {
-    if (peer.empty() || std::find(liarPeers_.begin(), liarPeers_.end(), peer) != liarPeers_.end()) {
-        return;
-    }
-    liarPeers_.push_back(peer);
-    counters_.liars.push_back(names_[peer]);
-    if (Find(peer)) {
+    if (peer.empty()) return;
+    const std::string name = NameOf(peer);
+    if (WorkerBook* worker = Find(peer)) {
+        if (worker->liar) return;
+        worker->liar = true;
         Block(peer, why);
     } else {
+        const Departed* departed = FindDeparted(peer);
+        if (departed && departed->liar) return;
         spdlog::warn("farm: render {}: worker {} (gone) is blocked for the rest of the render: {}",
-                     farm::ShortRenderId(renderId_), names_[peer], why);
-        if (std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) == blockedPeers_.end()) {
-            blockedPeers_.push_back(peer);  // not to come back
-        }
+                     farm::ShortRenderId(renderId_), name, why);
+        RememberDeparted({peer, name, true, true});  // not to come back
     }
+    counters_.liars.push_back(name);
     int discarded = 0;
     for (int index = 0; index < tileCount(); ++index) {
         Tile& tile = tiles_[size_t(index)];
@@ -228,7 +243,7 @@ void TileBook::Distrust(const std::string& peer, const std::string& why) {
     spdlog::warn(
         "farm: render {}: worker {} lied: the {} other tiles whose result it sent "
         "are discarded and rendered again",
-        farm::ShortRenderId(renderId_), names_[peer], discarded);
+        farm::ShortRenderId(renderId_), name, discarded);
 }
 
 Status TileBook::Fail(const std::string& peer, const farm::TileKey& key,
@@ -263,9 +278,6 @@ void TileBook::Block(const std::string& peer, const std::string& why) {
     }
     VoidCopies(peer, *worker);
     worker->blocked = true;
-    if (std::find(blockedPeers_.begin(), blockedPeers_.end(), peer) == blockedPeers_.end()) {
-        blockedPeers_.push_back(peer);
-    }
     spdlog::warn("farm: render {}: worker {} is blocked for the rest of the render: {}",
                  farm::ShortRenderId(renderId_), worker->name, why);
 }
@@ -564,8 +576,9 @@ void TileBook::Requeue(int index) {
 }
 
 std::string TileBook::NameOf(const std::string& peer) const {
-    auto it = workers_.find(peer);
-    return it == workers_.end() ? "(gone)" : it->second.name;
+    if (auto it = workers_.find(peer); it != workers_.end()) return it->second.name;
+    const Departed* departed = FindDeparted(peer);
+    return departed ? departed->name : "(gone)";
 }
 
 }  // namespace rayfarm::coordinator

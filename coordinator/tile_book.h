@@ -27,6 +27,12 @@ namespace rayfarm::coordinator {
 inline constexpr double kDefaultDeadlineMedianMultiple = 20;
 inline constexpr double kDefaultDeadlineFloorSeconds = 60;
 
+// Workers that left, remembered by each render: a blocked one that says hello again on the
+// same connection stays blocked, and a liar caught after it left is still named. Every
+// connection is a new peer, so a long render (a service's job) sees workers come and go
+// without end: only the latest departures are kept; an older one is named "(gone)".
+inline constexpr size_t kDepartedWorkersKept = 64;
+
 // The rules of dealing, from FarmOptions (which documents each).
 struct TileBookRules {
     int maxTileAttempts = 3;  // failures of one tile (by distinct workers), and of one worker
@@ -183,8 +189,9 @@ public:
     // Joined and not blocked for this render: it may be dealt this render's tiles.
     bool Serves(const std::string& peer) const;
     int InFlight(const std::string& peer) const;
-    int InFlight() const { return copiesOut_; }  // copies out on every worker
-    int UsableWorkers() const;                   // joined and not blocked
+    int InFlight() const { return copiesOut_; }               // copies out on every worker
+    int UsableWorkers() const;                                // joined and not blocked
+    size_t DepartedKept() const { return departed_.size(); }  // at most kDepartedWorkersKept
 
     struct Counters {
         int tilesRequeued = 0;  // tiles given back to the queue after a death or failure
@@ -232,7 +239,15 @@ private:
         std::string name;
         int failures = 0;
         bool blocked = false;
+        bool liar = false;          // caught by verification (blocked too)
         std::vector<int> inFlight;  // tile indices
+    };
+    // A worker that left: what is kept of it (kDepartedWorkersKept).
+    struct Departed {
+        std::string peer;
+        std::string name;
+        bool blocked = false;
+        bool liar = false;
     };
 
     Tile* Find(const farm::TileKey& key);
@@ -264,6 +279,9 @@ private:
     // Takes every copy off `worker` and its tiles; a tile left with none is requeued.
     void VoidCopies(const std::string& peer, WorkerBook& worker);
     std::string NameOf(const std::string& peer) const;
+    const Departed* FindDeparted(const std::string& peer) const;
+    // Remembers a worker that left, forgetting the oldest past kDepartedWorkersKept.
+    void RememberDeparted(Departed departed);
     bool AnyUsableWorkerBut(const std::string& peer) const;
     // A tile whose last copy in flight is gone: back to the queue, or, for a held result,
     // its check dealt again.
@@ -284,11 +302,7 @@ private:
     int copiesOut_ = 0;                          // the sum of the workers' inFlight
     std::vector<bool> verify_;                   // by tile: gets a second opinion
     std::deque<int> checks_;                     // held results whose check is yet to be dealt
-    // Kept past a worker's Leave: a blocked worker stays blocked if it comes back under the
-    // same peer, and a liar is named even after it left.
-    std::map<std::string, std::string> names_;
-    std::vector<std::string> blockedPeers_;
-    std::vector<std::string> liarPeers_;  // caught by verification, each once
+    std::deque<Departed> departed_;              // the oldest first
     Counters counters_;
     std::vector<double> latencies_;  // deal-to-result seconds of accepted tiles
     double medianLatency_ = 0;

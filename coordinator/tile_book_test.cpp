@@ -711,5 +711,40 @@ TEST_F(TileBookTest, ALiarThatLeftLosesItsTilesAndStaysBlockedIfItComesBack) {
     EXPECT_TRUE(board_.TakeOrders().empty());
 }
 
+// Every connection is a new peer: over a long render (a service's job) workers come and go
+// without end, and the book remembers only the latest that left.
+TEST_F(TileBookTest, OnlyTheLatestDepartedWorkersAreRemembered) {
+    TileBook& book = MakeBook(4);
+    Join("first", 1);
+    book.Block("first", "it sent nonsense");
+    board_.Leave("first");
+    const int comings = 1000;
+    for (int i = 0; i < comings; ++i) {
+        const std::string peer = "p" + std::to_string(i);
+        Join(peer, 1);
+        board_.Deal();
+        ASSERT_EQ(board_.TakeOrders().size(), 1u);
+        clock_.Advance(1);
+        board_.Leave(peer);  // its tile goes back to the queue
+        ASSERT_LE(book.DepartedKept(), kDepartedWorkersKept);
+    }
+    EXPECT_EQ(book.DepartedKept(), kDepartedWorkersKept);
+    EXPECT_EQ(book.counters().tilesRequeued, comings);
+    // A recent one that was blocked and says hello again on its connection stays blocked...
+    Join("late", 1);
+    book.Block("late", "it sent nonsense");
+    board_.Leave("late");
+    Join("late", 1);
+    EXPECT_TRUE(book.Blocked("late"));
+    // ...the first one is forgotten (a real connection's peer never comes back, so nothing
+    // but memory is lost), and the render still finishes.
+    Join("first", 4);
+    EXPECT_FALSE(book.Blocked("first"));
+    board_.Deal();
+    for (const Order& order : board_.TakeOrders()) Finish(order.peer, order.key);
+    EXPECT_TRUE(book.Complete());
+    EXPECT_LE(book.DepartedKept(), kDepartedWorkersKept);
+}
+
 }  // namespace
 }  // namespace rayfarm::coordinator
