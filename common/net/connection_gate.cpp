@@ -87,6 +87,7 @@ void ConnectionGate::ReadEvents(Clock::time_point now) {
         std::memcpy(&event, parts[0].data(), sizeof event);
         std::memcpy(&fd, static_cast<const char*>(parts[0].data()) + 2, sizeof fd);
         closed_.erase(fd);  // gone, or reused by a new connection: not ours to ignore any more
+        peers_.erase(fd);
         if (event == ZMQ_EVENT_ACCEPTED) {
             ++counters_.accepted;
             waiting_[fd] = Newcomer{now, arrivals_++, SocketInode(fd)};
@@ -119,7 +120,21 @@ void ConnectionGate::Introduced(int fd, Clock::time_point now) {
     // The hello may have overtaken the news of its connection: read the news first.
     ReadEvents(now);
     if (closed_.count(fd) > 0) return;
-    if (waiting_.erase(fd) > 0) ++counters_.introduced;
+    const auto it = waiting_.find(fd);
+    if (it == waiting_.end()) return;
+    peers_.insert_or_assign(fd, it->second);
+    waiting_.erase(it);
+    ++counters_.introduced;
+}
+
+void ConnectionGate::HangUp(int fd, Clock::time_point now) {
+    if (fd < 0) return;
+    ReadEvents(now);  // it may be gone already, its descriptor another connection's
+    const auto it = peers_.find(fd);
+    if (it == peers_.end()) return;
+    const Newcomer peer = it->second;
+    peers_.erase(it);
+    if (Close(fd, peer)) ++counters_.hungUp;
 }
 
 bool ConnectionGate::Closed(int fd, Clock::time_point now) {

@@ -44,6 +44,7 @@ public:
         uint64_t introduced = 0;
         uint64_t closedSilent = 0;  // waited past the deadline
         uint64_t closedExcess = 0;  // waited longest when too many were waiting
+        uint64_t hungUp = 0;        // introduced, then closed by HangUp
     };
 
     // Starts watching `socket`; construct it before the socket binds, destroy it before the
@@ -62,6 +63,11 @@ public:
     // A hello was accepted on the connection of `fd`: it is a peer now, no longer watched.
     // Descriptors not waiting (-1: a transport without one; a second hello) are ignored.
     void Introduced(int fd, Clock::time_point now);
+    // The owner is done with the peer on the introduced connection of `fd` (it went silent,
+    // was revoked or made room for another): the connection is closed, so that the peers the
+    // owner forgets hold no descriptor, and what it sent since is Closed(). Descriptors not
+    // introduced, or gone since, are ignored.
+    void HangUp(int fd, Clock::time_point now);
     // Whether a message read from `fd` came on a connection the gate closed: what such a
     // peer sent before its connection went is ignored by the owner.
     bool Closed(int fd, Clock::time_point now);
@@ -88,6 +94,7 @@ private:
     GateRules rules_;
     zmq::socket_t monitor_;            // PAIR, the other end of libzmq's monitor of socket_
     std::map<int, Newcomer> waiting_;  // fd -> the connection on it, not yet introduced
+    std::map<int, Newcomer> peers_;    // fd -> the connection on it, introduced
     std::set<int> closed_;             // shut down by us, not yet reported gone
     uint64_t arrivals_ = 0;
     Counters counters_;

@@ -132,6 +132,7 @@ protected:
                 if (gate_->Closed(in.sourceFd, Clock::now())) continue;
                 ++messages;
                 lastPeer_ = in.peer;
+                lastFd_ = in.sourceFd;
                 EXPECT_GE(in.sourceFd, 0);
                 if (in.status.ok() && in.envelope.has_hello()) {
                     gate_->Introduced(in.sourceFd, Clock::now());
@@ -163,6 +164,7 @@ protected:
     std::string endpoint_;
     int port_ = 0;
     std::string lastPeer_;
+    int lastFd_ = -1;
 };
 
 TEST_F(ConnectionGateTest, ASilentConnectionIsClosedAfterTheDeadline) {
@@ -187,6 +189,25 @@ TEST_F(ConnectionGateTest, AConnectionThatSaysHelloStays) {
     EXPECT_EQ(lastPeer_, peer) << "on the same connection: it was never cut";
     EXPECT_EQ(gate_->counters().closedSilent, 0u);
     EXPECT_EQ(gate_->counters().accepted, 1u);
+}
+
+// A peer the owner is done with holds no descriptor: its connection is closed (its libzmq
+// reconnects, and the next message comes on a new connection, as a new peer).
+TEST_F(ConnectionGateTest, HangUpClosesAnIntroducedConnection) {
+    StartGate({/*introduceWithinSeconds=*/300, /*maxWaiting=*/8});
+    zmq::socket_t dealer = Dealer();
+    ASSERT_TRUE(Send(dealer, Hello("test"), nullptr));
+    ASSERT_EQ(Serve(kPatienceMs, 1), 1);
+    const std::string peer = lastPeer_;
+    gate_->HangUp(lastFd_, Clock::now());
+    EXPECT_EQ(gate_->counters().hungUp, 1u);
+    gate_->HangUp(lastFd_, Clock::now());  // once only
+    EXPECT_EQ(gate_->counters().hungUp, 1u);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // libzmq reconnects
+    ASSERT_TRUE(Send(dealer, Heartbeat(), nullptr));
+    ASSERT_EQ(Serve(kPatienceMs, 1), 1);
+    EXPECT_NE(lastPeer_, peer) << "the old connection was closed";
+    EXPECT_EQ(gate_->counters().accepted, 2u);
 }
 
 // Silent peers cannot take more than maxWaiting descriptors: the longest waiting are closed,
