@@ -9,11 +9,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "common/image/image.h"
@@ -34,6 +36,38 @@ constexpr double kRenderSeconds = 60;
 constexpr double kJournalSeconds = 30;
 
 std::string Rayfarm() { return std::string(RAYFARM_BIN_DIR) + "/rayfarm"; }
+
+// The fields of /proc/PID/stat after the command's name: state, then parent pid. Empty when
+// the process is gone.
+std::string StatAfterName(pid_t pid) {
+    const std::string stat = ReadFile("/proc/" + std::to_string(pid) + "/stat");
+    const size_t name = stat.rfind(')');
+    return name == std::string::npos ? "" : stat.substr(name + 2);
+}
+
+// The running children of `parent`.
+std::vector<pid_t> ChildrenOf(pid_t parent) {
+    std::vector<pid_t> children;
+    std::error_code error;
+    for (std::filesystem::directory_iterator it("/proc", error), end; !error && it != end;
+         it.increment(error)) {
+        const std::string name = it->path().filename().string();
+        if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+        std::istringstream fields(StatAfterName(pid_t(std::stoi(name))));
+        char state = 0;
+        pid_t ppid = 0;
+        if (fields >> state >> ppid && ppid == parent && state != 'Z') {
+            children.push_back(pid_t(std::stoi(name)));
+        }
+    }
+    return children;
+}
+
+// Gone, or a zombie that whoever inherited it has yet to reap: it runs no more.
+bool Gone(pid_t pid) {
+    const std::string stat = StatAfterName(pid);
+    return stat.empty() || stat[0] == 'Z' || stat[0] == 'X';
+}
 
 class ChaosResumeTest : public testing::Test {
 protected:
@@ -136,6 +170,31 @@ TEST_F(ChaosResumeTest, KillNineAtSeveralMomentsThenResumeGivesTheSameBytes) {
         EXPECT_GE(reused, journalled);  // every whole record is reused
         EXPECT_GT(reused, 0);
         EXPECT_LT(reused, kTiles);
+    }
+}
+
+// No local worker outlives its coordinator: they die with it (PR_SET_PDEATHSIG), or else when
+// it has been silent for their liveness window (--once).
+TEST_F(ChaosResumeTest, KillNineOfTheCoordinatorEndsEveryLocalWorker) {
+    constexpr double kWorkersGoneSeconds = 10;
+    std::vector<pid_t> workers;
+    {
+        std::unique_ptr<ChildProcess> render = StartAndWaitForTiles(5, Log("killed"));
+        workers = ChildrenOf(render->pid());
+        ASSERT_EQ(workers.size(), 2u) << "the two local workers";
+        render->Signal(SIGKILL);
+        ASSERT_TRUE(render->Wait(10).has_value());
+    }
+    util::Stopwatch clock;
+    auto allGone = [&] { return std::all_of(workers.begin(), workers.end(), Gone); };
+    while (!allGone() && clock.Seconds() < kWorkersGoneSeconds) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_TRUE(allGone()) << "a local worker still runs " << kWorkersGoneSeconds
+                           << " s after its coordinator was killed";
+    std::printf("[ numbers  ] local workers gone %.2f s after the kill -9\n", clock.Seconds());
+    for (pid_t pid : workers) {
+        if (!Gone(pid)) kill(pid, SIGKILL);  // leave nothing behind, whatever the outcome
     }
 }
 

@@ -72,6 +72,28 @@ elif command == "image":  # JOB FILE
 PY
 }
 
+# The running children of a process (from /proc, so no tool beyond bash is needed).
+children_of() {  # PID
+    local target=$1 stat line rest pid
+    for stat in /proc/[0-9]*/stat; do
+        read -r line 2> /dev/null < "$stat" || continue
+        rest=${line##*) }  # after the command's name: state, parent pid, ...
+        # shellcheck disable=SC2086
+        set -- $rest
+        pid=${stat#/proc/}
+        if [ "$2" = "$target" ] && [ "$1" != Z ]; then echo "${pid%/stat}"; fi
+    done
+}
+# Whether every pid given has stopped running (gone, or a zombie left to its new parent).
+all_gone() {  # PID...
+    local pid state
+    for pid in "$@"; do
+        [ -r "/proc/$pid/stat" ] || continue
+        state=$(sed 's/.*) //' "/proc/$pid/stat" 2> /dev/null | cut -d' ' -f1)
+        case "$state" in Z | X | "") ;; *) return 1 ;; esac
+    done
+}
+
 cp "$scene" "$work/scene.sdl"
 # From the folder, as the bundle names the scene: the image's metadata records the name.
 (cd "$work" && "$rayfarm" render scene.sdl -o local.png --width 160 --height 120 --spp 2 -q)
@@ -79,10 +101,17 @@ cp "$scene" "$work/scene.sdl"
 start_serve "$work/serve1.log"
 job=$(api submit "$work/scene.sdl")
 read -r state before total < <(api wait-tiles "$job" 12 60)
+workers=$(children_of "$serve_pid")
+[ "$(echo "$workers" | wc -w)" -eq 2 ] || { echo "expected 2 local workers, saw: $workers"; exit 1; }
 kill -KILL "$serve_pid"
 wait "$serve_pid" 2>/dev/null || true
 serve_pid=
 echo "killed with $before of $total tiles recorded (job $state)"
+# Its local workers die with it (PR_SET_PDEATHSIG, or their liveness window): within 10 s.
+for _ in $(seq 100); do all_gone $workers && break; sleep 0.1; done
+# shellcheck disable=SC2086
+all_gone $workers || { echo "local workers outlived the killed service: $workers"; kill -KILL $workers; exit 1; }
+echo "its local workers ($(echo $workers)) are gone"
 [ "$before" -lt "$total" ] || { echo "the job finished before the kill: nothing tested"; exit 1; }
 
 start_serve "$work/serve2.log"
