@@ -86,6 +86,11 @@ TEST_F(FarmFaultsTest, SigtermedWorkerGivesTilesBackAndExitsCleanly) {
     EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0);
 }
 
+// On a loaded machine the late worker can take longer to start than the local one takes to
+// finish the render, so the local one is stopped (SIGSTOP) from the moment the late one is
+// started until the late one has tiles in the image: the render cannot end before it joins,
+// however slow its start. The local one's heartbeats stop meanwhile, so the liveness window
+// is wide enough for any start.
 TEST_F(FarmFaultsTest, WorkerJoiningMidRenderGetsTiles) {
     const std::string endpoint = dir_.Endpoint("remote.ipc");
     FarmOptions options = TestOptions();
@@ -94,15 +99,37 @@ TEST_F(FarmFaultsTest, WorkerJoiningMidRenderGetsTiles) {
     options.listen = endpoint;
     options.previewPath = dir_.path() + "/preview.png";
     options.previewSeconds = 0.2;
+    options.deadAfterSeconds = 120;
+    options.workerTimeoutSeconds = 120;
+    constexpr double kLongestStartSeconds = 60;  // then the local one goes on regardless
     std::unique_ptr<ChildProcess> late;
     int doneWhenJoined = -1;
+    pid_t paused = 0;
+    double pausedAt = 0;
     options.onProgress = [&](const FarmProgress& p) {
         if (!late && p.tilesDone >= 5) {
+            for (const WorkerStats& w : p.workers) {
+                if (w.local) paused = w.pid;
+            }
+            ASSERT_GT(paused, 0);
+            kill(paused, SIGSTOP);
+            pausedAt = p.elapsedSeconds;
             late = StartWorker(endpoint);
             doneWhenJoined = p.tilesDone;
+            return;
+        }
+        if (paused == 0) return;
+        bool lateHasTiles = false;
+        for (const WorkerStats& w : p.workers) {
+            if (late && w.pid == late->pid() && w.tiles > 0) lateHasTiles = true;
+        }
+        if (lateHasTiles || p.elapsedSeconds - pausedAt > kLongestStartSeconds) {
+            kill(paused, SIGCONT);
+            paused = 0;
         }
     };
     Expected<FarmOutput> farm = coordinator::RenderOnFarm(TestBundle(), SmallSettings(8), options);
+    if (paused != 0) kill(paused, SIGCONT);
     ASSERT_TRUE(farm.ok()) << farm.status().message();
     ASSERT_TRUE(late);
     EXPECT_LT(doneWhenJoined, farm->tiles);
