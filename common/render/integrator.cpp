@@ -6,6 +6,7 @@
 
 #include "common/geometry/constants.h"
 #include "common/geometry/frame.h"
+#include "common/render/adaptive_sampling.h"
 #include "common/render/decision.h"
 #include "common/render/lobe.h"
 #include "common/render/optics.h"
@@ -77,14 +78,16 @@ IntegratorOf<Observer>::IntegratorOf(const World& world, const RenderSettings& s
 }
 
 template <typename Observer>
-void IntegratorOf<Observer>::SamplePixel(int px, int py, Color* radiance, RayCounts& rays) const {
+void IntegratorOf<Observer>::SamplePixel(int px, int py, Color* radiance, RayCounts& rays,
+                                         int pass) const {
     const int n = settings_.samplesPerAxis;
     const int count = n * n;
     if (maxDepth_ < 1) {  // no eye ray at all
         std::fill(radiance, radiance + count, Color(0.0f));
         return;
     }
-    const uint64_t pixelHash = util::PixelHash(settings_.seed, uint32_t(px), uint32_t(py));
+    const uint64_t pixelHash =
+        PassPixelHash(util::PixelHash(settings_.seed, uint32_t(px), uint32_t(py)), pass);
     const float cell = 1.0f / float(n);
     // Every camera ray of the pixel first. They do not depend on each other, so their hashes,
     // divisions and square roots overlap; made one before each trace, each waited alone.

@@ -33,8 +33,10 @@ public:
 
     // The radiance of each camera sample of pixel (px, py) into radiance[0 .. n*n - 1], in
     // the order of their sub-pixel cells (row-major). Each is a pure function of the pixel,
-    // the sample and the settings: finite, never NaN.
-    void SamplePixel(int px, int py, Color* radiance, RayCounts& rays) const;
+    // the sample, the pass and the settings: finite, never NaN. Pass 0 is the pixel's one grid
+    // of a uniform render; an adaptive render's further passes are fresh grids of the pixel's
+    // own stream (adaptive_sampling.h).
+    void SamplePixel(int px, int py, Color* radiance, RayCounts& rays, int pass = 0) const;
 
 private:
     static constexpr bool kObserved = !std::is_same_v<Observer, NoRayObserver>;

@@ -12,6 +12,10 @@ std::string RenderSettings::Describe() const {
     if (filter == FilterKind::kGaussian) out << " sigma=" << filterSigma;
     out << " min-contribution=" << minContribution;
     if (crop) out << " crop=" << crop->ToText();
+    if (adaptive) {
+        out << " adaptive noise-threshold=" << adaptive->noiseThreshold
+            << " min-spp=" << adaptive->minSpp << " max-spp=" << adaptive->maxSpp;
+    }
     return out.str();
 }
 

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "common/render/adaptive_sampling.h"
 #include "common/render/crop_window.h"
 #include "common/settings/setting_table.h"
 
@@ -33,6 +34,9 @@ struct RenderSettings {
     // Only these pixels are rendered, and the image is the window's size; each holds the
     // bytes it holds in the whole frame's image. Unset: the whole frame (settings::kCrop).
     std::optional<CropWindow> crop;
+    // Set: each pixel takes further NxN grids while its own noise estimate says so
+    // (adaptive_sampling.h). Unset: every pixel takes one grid (settings::kAdaptive).
+    std::optional<AdaptiveSampling> adaptive;
 
     // A one-line human summary, also stored in image metadata.
     std::string Describe() const;

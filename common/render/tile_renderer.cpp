@@ -27,7 +27,23 @@ TileRenderer::TileRenderer(const World& world, const RenderSettings& settings)
     : settings_(settings),
       integrator_(world, settings),
       filter_(settings.filter, settings.samplesPerAxis, settings.filterSigma),
-      layout_(settings, filter_) {}
+      layout_(settings, filter_),
+      passLimits_(settings.adaptive ? PassLimitsOf(*settings.adaptive, settings.samplesPerAxis)
+                                    : PassLimits{}),
+      pixelNoise_(settings.adaptive ? settings.samplesPerAxis : 0) {}
+
+void TileRenderer::SampleAdaptively(int px, int py, Color* gridCell, int gridWidth,
+                                    RayCounts& rays) {
+    const int n = settings_.samplesPerAxis;
+    pixelNoise_.Reset();
+    do {
+        integrator_.SamplePixel(px, py, pixelSamples_.data(), rays, pixelNoise_.passes());
+        pixelNoise_.AddPass(pixelSamples_.data());
+    } while (passLimits_.WantsAnother(pixelNoise_.passes(), pixelNoise_.StandardError()));
+    for (int s = 0; s < n * n; ++s) {
+        gridCell[size_t(s / n) * size_t(gridWidth) + size_t(s % n)] = pixelNoise_.CellMean(s);
+    }
+}
 
 TileResult TileRenderer::Render(int tileIndex) {
     util::Stopwatch clock;
@@ -42,6 +58,12 @@ TileResult TileRenderer::Render(int tileIndex) {
     pixelSamples_.resize(size_t(n) * n);
     for (int py = r.y0; py < r.y1; ++py) {
         for (int px = r.x0; px < r.x1; ++px) {
+            if (settings_.adaptive) {
+                Color* gridCell = &samples_[size_t((py - r.y0) * n) * size_t(gridWidth) +
+                                            size_t((px - r.x0) * n)];
+                SampleAdaptively(px, py, gridCell, gridWidth, result.rays);
+                continue;
+            }
             integrator_.SamplePixel(px, py, pixelSamples_.data(), result.rays);
             for (int s = 0; s < n * n; ++s) {
                 const int gx = (px - r.x0) * n + s % n;

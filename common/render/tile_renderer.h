@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/render/adaptive_sampling.h"
 #include "common/render/filter.h"
 #include "common/render/integrator.h"
 #include "common/render/tile.h"
@@ -32,12 +33,18 @@ public:
     const Filter& filter() const { return filter_; }
 
 private:
+    // Pixel (px, py)'s passes, until its noise estimate or the limits stop it, into the
+    // tile's grid (the mean of each cell's samples) at the pixel's first cell `gridCell`.
+    void SampleAdaptively(int px, int py, Color* gridCell, int gridWidth, RayCounts& rays);
+
     RenderSettings settings_;
     Integrator integrator_;
     Filter filter_;
     FrameLayout layout_;
+    PassLimits passLimits_;            // one pass each, unless the settings are adaptive
     std::vector<Color> samples_;       // the tile's sub-pixel grid, row-major
     std::vector<Color> pixelSamples_;  // one pixel's samples, as the integrator returns them
+    PixelNoise pixelNoise_;            // one pixel's passes so far, when adaptive
 };
 
 }  // namespace rayfarm::render

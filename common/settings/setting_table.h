@@ -25,6 +25,10 @@
 // - tile 1..4096 pixels: the command line's; the wire's 65,536 served nothing.
 // - crop: at least one pixel, inside the frame (render::CheckCropWindow): the command line
 //   checks it once the scene has said the frame's size, the wire against the message's own.
+// - adaptive sampling (render/adaptive_sampling.h), only read when it is switched on: a noise
+//   threshold 0..1 (linear RGB, where 1 is the brightest value the image writes; 0 always takes
+//   the most), and 1..4096 camera samples per pixel at least and at most, the 64x64 the
+//   uniform grid is limited to, so an adaptive pixel never costs more than a uniform one can.
 namespace rayfarm::settings {
 
 // One numeric setting. Limits are inclusive.
@@ -108,6 +112,43 @@ inline constexpr Choice kFilter{"filter",
                                 "gaussian",
                                 "reconstruction filter: gaussian (2-pixel support) or box"};
 
+// A switch: off unless given. Its wire field is a message, absent when off.
+struct Switch {
+    const char* flag;
+    const char* wireField;
+    const char* help;
+};
+
+inline constexpr Switch kAdaptive{"adaptive", "adaptive",
+                                  "adaptive sampling: after the NxN grid, a pixel takes further "
+                                  "NxN grids while its own noise estimate is above "
+                                  "--noise-threshold"};
+inline constexpr Setting<float> kNoiseThreshold{
+    "noise-threshold",
+    nullptr,
+    "noise_threshold",
+    0.004f,
+    0.0f,
+    1.0f,
+    "with --adaptive: a pixel stops once the standard error of its mean (linear RGB, largest "
+    "channel) is at most this"};
+inline constexpr Setting<int> kMinSpp{"min-spp",
+                                      nullptr,
+                                      "min_spp",
+                                      8,
+                                      1,
+                                      4096,
+                                      "with --adaptive: camera samples every pixel takes, in "
+                                      "whole NxN grids and never fewer than two grids"};
+inline constexpr Setting<int> kMaxSpp{"max-spp",
+                                      nullptr,
+                                      "max_spp",
+                                      256,
+                                      1,
+                                      4096,
+                                      "with --adaptive: camera samples no pixel goes beyond, in "
+                                      "whole NxN grids and never fewer than --min-spp takes"};
+
 // A window of the frame's pixels, four whole numbers X0,Y0,X1,Y1 with X1 and Y1 exclusive;
 // its limits are the frame's, so they are checked once the frame's size is known. Unset, the
 // whole frame is rendered; a scene cannot set it.
@@ -126,5 +167,7 @@ inline constexpr std::array<const Setting<int>*, 6> kIntegerSettings{
     &kWidth, &kHeight, &kSamplesPerAxis, &kMaxDepth, &kLightSamples, &kTileSize};
 inline constexpr std::array<const Setting<float>*, 2> kFloatSettings{&kFilterSigma,
                                                                      &kMinContribution};
+// Those read only under kAdaptive; their wire fields are in its message.
+inline constexpr std::array<const Setting<int>*, 2> kAdaptiveIntegerSettings{&kMinSpp, &kMaxSpp};
 
 }  // namespace rayfarm::settings

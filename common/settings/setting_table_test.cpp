@@ -12,6 +12,10 @@ namespace {
 TEST(SettingTable, EveryDefaultIsAdmitted) {
     for (const Setting<int>* s : kIntegerSettings) EXPECT_TRUE(s->Admits(s->byDefault)) << s->flag;
     for (const Setting<float>* s : kFloatSettings) EXPECT_TRUE(s->Admits(s->byDefault)) << s->flag;
+    for (const Setting<int>* s : kAdaptiveIntegerSettings) {
+        EXPECT_TRUE(s->Admits(s->byDefault)) << s->flag;
+    }
+    EXPECT_TRUE(kNoiseThreshold.Admits(kNoiseThreshold.byDefault));
     EXPECT_TRUE(kSeed.Admits(kSeed.byDefault));
     EXPECT_EQ(std::string(kFilter.byDefault), kFilter.names[0]);
 }
@@ -40,6 +44,12 @@ TEST(SettingTable, NamesAreUniqueInEachFrontEnd) {
     add(kSeed.flag, kSeed.sceneKey, kSeed.wireField);
     add(kFilter.flag, nullptr, kFilter.wireField);
     add(kCrop.flag, nullptr, kCrop.wireField);
+    add(kAdaptive.flag, nullptr, kAdaptive.wireField);
+    // The adaptive settings' wire fields live in the adaptive message: only their flags meet.
+    for (const Setting<int>* s : kAdaptiveIntegerSettings) {
+        EXPECT_TRUE(flags.insert(s->flag).second) << s->flag;
+    }
+    EXPECT_TRUE(flags.insert(kNoiseThreshold.flag).second);
 }
 
 // The largest frame the limits allow stays within the 2^28-pixel budget the wire check kept
