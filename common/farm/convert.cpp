@@ -27,6 +27,15 @@ Status CheckSetting(const settings::Setting<T>& setting, T value) {
     return Status::Error(out.str());
 }
 
+// Floats compared by their bits, as SameSettings compares the others.
+bool SameAdaptive(const std::optional<render::AdaptiveSampling>& a,
+                  const std::optional<render::AdaptiveSampling>& b) {
+    if (!a || !b) return !a && !b;
+    return std::bit_cast<uint32_t>(a->noiseThreshold) ==
+               std::bit_cast<uint32_t>(b->noiseThreshold) &&
+           a->minSpp == b->minSpp && a->maxSpp == b->maxSpp;
+}
+
 }  // namespace
 
 void ToProto(const render::RenderSettings& s, proto::RenderSettings* out) {
@@ -49,6 +58,13 @@ void ToProto(const render::RenderSettings& s, proto::RenderSettings* out) {
         crop->set_y0(s.crop->y0);
         crop->set_x1(s.crop->x1);
         crop->set_y1(s.crop->y1);
+    }
+    // Absent when off, as the crop, for the same reason.
+    if (s.adaptive) {
+        proto::AdaptiveSampling* adaptive = out->mutable_adaptive();
+        adaptive->set_noise_threshold(s.adaptive->noiseThreshold);
+        adaptive->set_min_spp(s.adaptive->minSpp);
+        adaptive->set_max_spp(s.adaptive->maxSpp);
     }
 }
 
@@ -86,6 +102,13 @@ Expected<render::RenderSettings> FromProto(const proto::RenderSettings& in) {
         }
         s.crop = crop;
     }
+    if (in.has_adaptive()) {
+        const proto::AdaptiveSampling& a = in.adaptive();
+        RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kNoiseThreshold, a.noise_threshold()));
+        RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kMinSpp, a.min_spp()));
+        RAYFARM_RETURN_IF_ERROR(CheckSetting(settings::kMaxSpp, a.max_spp()));
+        s.adaptive = render::AdaptiveSampling{a.noise_threshold(), a.min_spp(), a.max_spp()};
+    }
     return s;
 }
 
@@ -96,7 +119,7 @@ bool SameSettings(const render::RenderSettings& a, const render::RenderSettings&
            std::bit_cast<uint32_t>(a.filterSigma) == std::bit_cast<uint32_t>(b.filterSigma) &&
            std::bit_cast<uint32_t>(a.minContribution) ==
                std::bit_cast<uint32_t>(b.minContribution) &&
-           a.tileSize == b.tileSize && a.crop == b.crop;
+           a.tileSize == b.tileSize && a.crop == b.crop && SameAdaptive(a.adaptive, b.adaptive);
 }
 
 void ToProto(const render::RayCounts& rays, proto::RayCounts* out) {

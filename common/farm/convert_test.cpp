@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/settings/setting_table.h"
+
 namespace rayfarm::farm {
 namespace {
 
@@ -67,6 +69,56 @@ TEST(ConvertTest, ACropTravelsAndNoCropLeavesTheMessageAsItWas) {
     EXPECT_FALSE(SameSettings(s, t));
     t.crop.reset();
     EXPECT_FALSE(SameSettings(s, t));
+}
+
+TEST(ConvertTest, AdaptiveSamplingTravelsAndOffLeavesTheMessageAsItWas) {
+    render::RenderSettings s = OddSettings();
+    proto::RenderSettings uniform;
+    ToProto(s, &uniform);
+    EXPECT_FALSE(uniform.has_adaptive());  // a uniform job's message keeps its bytes
+    s.adaptive = render::AdaptiveSampling{0.0125f, 9, 100};
+    proto::RenderSettings wire;
+    ToProto(s, &wire);
+    proto::RenderSettings parsed;
+    ASSERT_TRUE(parsed.ParseFromString(wire.SerializeAsString()));
+    Expected<render::RenderSettings> back = FromProto(parsed);
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    ASSERT_TRUE(back->adaptive.has_value());
+    EXPECT_EQ(*back->adaptive, *s.adaptive);
+    EXPECT_TRUE(SameSettings(s, *back));
+    render::RenderSettings t = s;
+    t.adaptive->noiseThreshold = std::nextafter(s.adaptive->noiseThreshold, 1.0f);
+    EXPECT_FALSE(SameSettings(s, t));
+    t = s;
+    t.adaptive->maxSpp += 1;
+    EXPECT_FALSE(SameSettings(s, t));
+    t.adaptive.reset();
+    EXPECT_FALSE(SameSettings(s, t));
+}
+
+TEST(ConvertTest, AdaptiveSettingsOutOfTheTablesBoundsAreRefusedByName) {
+    render::RenderSettings s = OddSettings();
+    s.adaptive = render::AdaptiveSampling{};
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (const float threshold : {-0.001f, 1.5f, nan}) {
+        proto::RenderSettings wire;
+        ToProto(s, &wire);
+        wire.mutable_adaptive()->set_noise_threshold(threshold);
+        Expected<render::RenderSettings> bad = FromProto(wire);
+        ASSERT_FALSE(bad.ok()) << threshold;
+        EXPECT_NE(bad.status().message().find("noise_threshold"), std::string::npos);
+    }
+    for (const int spp : {0, -3, settings::kMaxSpp.max + 1}) {
+        proto::RenderSettings wire;
+        ToProto(s, &wire);
+        wire.mutable_adaptive()->set_min_spp(spp);
+        EXPECT_FALSE(FromProto(wire).ok()) << spp;
+        ToProto(s, &wire);
+        wire.mutable_adaptive()->set_max_spp(spp);
+        Expected<render::RenderSettings> bad = FromProto(wire);
+        ASSERT_FALSE(bad.ok()) << spp;
+        EXPECT_NE(bad.status().message().find("max_spp"), std::string::npos);
+    }
 }
 
 TEST(ConvertTest, ACropOutsideTheFrameOrEmptyIsRefused) {

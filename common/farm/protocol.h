@@ -8,7 +8,9 @@ namespace rayfarm::farm {
 // The version of proto/rayfarm.proto as spoken on the wire. A coordinator refuses a worker
 // of another version (both are named in the refusal); bump it on any incompatible change.
 // Version 2: the (render, tile, attempt) triple became one TileKey message.
-inline constexpr uint32_t kProtocolVersion = 2;
+// Version 3: RenderSettings may carry adaptive sampling, which a version 2 worker would ignore
+// and so render another image.
+inline constexpr uint32_t kProtocolVersion = 3;
 
 // The build a peer runs (the git revision CMake saw). Two builds of different sources may
 // round differently and break bit-identical assembly, so a mismatch is warned about.

@@ -40,7 +40,10 @@ Status TooMany(const char* kind, uint64_t claimed, uint64_t most) {
 
 ResultCheck::ResultCheck(const render::FrameLayout& layout, const render::RenderSettings& settings,
                          size_t lightCount)
-    : layout_(layout), mostPerCameraRay_(render::MostRaysPerCameraRay(settings, lightCount)) {}
+    : layout_(layout),
+      mostPerCameraRay_(render::MostRaysPerCameraRay(settings, lightCount)),
+      passes_(settings.adaptive ? render::PassLimitsOf(*settings.adaptive, settings.samplesPerAxis)
+                                : render::PassLimits{}) {}
 
 Status ResultCheck::Check(const render::TileResult& result, int tileIndex) const {
     if (tileIndex < 0 || tileIndex >= layout_.tileCount() || result.tileIndex != tileIndex) {
@@ -76,11 +79,22 @@ Status ResultCheck::Check(const render::TileResult& result, int tileIndex) const
     if (!(std::isfinite(result.seconds) && result.seconds >= 0)) {
         return Status::Error("render time " + std::to_string(result.seconds) + " s");
     }
-    const uint64_t cameraRays = render::SaturatingMultiply(
+    // One grid of every pixel, the camera rays of a pass.
+    const uint64_t grid = render::SaturatingMultiply(
         mostPerCameraRay_.camera, uint64_t(rect.pixels()) * uint64_t(layout_.samplesPerPixel()));
-    if (result.rays.camera != cameraRays) {
+    const uint64_t fewest = render::SaturatingMultiply(grid, uint64_t(passes_.minPasses));
+    const uint64_t cameraRays = render::SaturatingMultiply(grid, uint64_t(passes_.maxPasses));
+    if (passes_.maxPasses == 1 && result.rays.camera != cameraRays) {
         return Status::Error("camera rays " + std::to_string(result.rays.camera) +
                              ", the tile traces exactly " + std::to_string(cameraRays));
+    }
+    // Adaptive: each pixel traces whole grids, between the fewest passes and the most.
+    const uint64_t perGrid = uint64_t(layout_.samplesPerPixel()) * mostPerCameraRay_.camera;
+    if (passes_.maxPasses > 1 && (result.rays.camera < fewest || result.rays.camera > cameraRays ||
+                                  (perGrid > 0 && result.rays.camera % perGrid != 0))) {
+        return Status::Error("camera rays " + std::to_string(result.rays.camera) +
+                             ", the tile traces whole grids from " + std::to_string(fewest) +
+                             " to " + std::to_string(cameraRays));
     }
     const render::RayCounts& most = mostPerCameraRay_;
     if (uint64_t m = render::SaturatingMultiply(cameraRays, most.shadow); result.rays.shadow > m) {

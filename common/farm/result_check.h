@@ -22,12 +22,14 @@ public:
     // the rectangle, the number of interior pixels and border partials, every colour and
     // partial sum finite and non-negative (a sample is a sum of non-negative light, filter
     // weights are positive), the seconds finite and non-negative, camera rays exactly pixels x
-    // samples per pixel and every other kind within what the settings and lights allow.
+    // samples per pixel (with adaptive sampling, whole grids per pixel between the fewest and
+    // the most passes) and every other kind within what the settings and lights allow.
     [[nodiscard]] Status Check(const render::TileResult& result, int tileIndex) const;
 
 private:
     const render::FrameLayout& layout_;
     render::RayCounts mostPerCameraRay_;
+    render::PassLimits passes_;  // one pass each, unless the settings are adaptive
 };
 
 }  // namespace rayfarm::farm

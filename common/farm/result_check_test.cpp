@@ -132,5 +132,28 @@ TEST_F(ResultCheckTest, RayCountsOutsideTheSettingsAreRejected) {
     EXPECT_FALSE(check_->Check(result, 4).ok());
 }
 
+// An adaptive tile traces whole grids per pixel, between the fewest passes and the most.
+TEST_F(ResultCheckTest, AdaptiveCameraRaysAreWholeGridsWithinThePasses) {
+    render::RenderSettings adaptive = settings_;
+    adaptive.adaptive = render::AdaptiveSampling{0.01f, 18, 90};  // 2 to 10 grids of 9
+    render::TileRenderer adaptiveRenderer(*world_, adaptive);
+    const ResultCheck check(adaptiveRenderer.layout(), adaptive, lights_);
+    for (int tile = 0; tile < adaptiveRenderer.layout().tileCount(); ++tile) {
+        const render::TileResult result = adaptiveRenderer.Render(tile);
+        EXPECT_TRUE(check.Check(result, tile).ok()) << check.Check(result, tile).message();
+    }
+    const render::TileResult real = adaptiveRenderer.Render(4);
+    const uint64_t grid = uint64_t(adaptiveRenderer.layout().Tile(4).pixels()) * 9;
+    render::TileResult result = real;
+    for (const uint64_t camera : {grid * 2, grid * 10, grid * 2 + 9}) {
+        result.rays.camera = camera;
+        EXPECT_TRUE(check.Check(result, 4).ok()) << camera;
+    }
+    for (const uint64_t camera : {grid, grid * 2 - 9, grid * 10 + 9, grid * 2 + 1}) {
+        result.rays.camera = camera;
+        EXPECT_FALSE(check.Check(result, 4).ok()) << camera;
+    }
+}
+
 }  // namespace
 }  // namespace rayfarm::farm
