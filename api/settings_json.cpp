@@ -78,7 +78,40 @@ bool IsKnownKey(const std::string& key) {
         if (key == s->flag) return true;
     }
     return key == settings::kSeed.flag || key == settings::kFilter.flag ||
-           key == settings::kCrop.flag || key == kTileSizeAlias;
+           key == settings::kCrop.flag || key == settings::kAdaptive.flag || key == kTileSizeAlias;
+}
+
+// {"noise-threshold": T, "min-spp": N, "max-spp": M} (each key optional, the table's default
+// when absent), or null or absent for uniform sampling.
+Expected<std::optional<render::AdaptiveSampling>> AdaptiveSetting(const nlohmann::json& json) {
+    auto it = json.find(settings::kAdaptive.flag);
+    if (it == json.end() || it->is_null()) return std::optional<render::AdaptiveSampling>();
+    if (!it->is_object()) {
+        return KeyError(settings::kAdaptive.flag,
+                        "must be an object of noise-threshold, min-spp and max-spp, or null");
+    }
+    for (const auto& [key, value] : it->items()) {
+        if (key != settings::kNoiseThreshold.flag && key != settings::kMinSpp.flag &&
+            key != settings::kMaxSpp.flag) {
+            return KeyError(key,
+                            "is not an adaptive sampling setting (noise-threshold, "
+                            "min-spp, max-spp)");
+        }
+    }
+    render::AdaptiveSampling adaptive;
+    Expected<float> threshold =
+        FloatSetting(*it, settings::kNoiseThreshold, adaptive.noiseThreshold);
+    if (!threshold.ok()) return threshold.status();
+    Expected<int> minSpp =
+        IntegerSetting(*it, settings::kMinSpp, settings::kMinSpp.flag, adaptive.minSpp);
+    if (!minSpp.ok()) return minSpp.status();
+    Expected<int> maxSpp =
+        IntegerSetting(*it, settings::kMaxSpp, settings::kMaxSpp.flag, adaptive.maxSpp);
+    if (!maxSpp.ok()) return maxSpp.status();
+    adaptive.noiseThreshold = *threshold;
+    adaptive.minSpp = *minSpp;
+    adaptive.maxSpp = *maxSpp;
+    return std::optional(adaptive);
 }
 
 // [x0, y0, x1, y1] or null (the whole frame); the frame's bounds are FromProto's check.
@@ -118,6 +151,13 @@ nlohmann::json SettingsToJson(const render::RenderSettings& s) {
     json[settings::kTileSize.flag] = s.tileSize;
     json[settings::kCrop.flag] =
         s.crop ? nlohmann::json{s.crop->x0, s.crop->y0, s.crop->x1, s.crop->y1} : nlohmann::json();
+    // Absent when off, so a uniform job's JSON is what it was before adaptive sampling.
+    if (s.adaptive) {
+        json[settings::kAdaptive.flag] = {
+            {settings::kNoiseThreshold.flag, s.adaptive->noiseThreshold},
+            {settings::kMinSpp.flag, s.adaptive->minSpp},
+            {settings::kMaxSpp.flag, s.adaptive->maxSpp}};
+    }
     return json;
 }
 
@@ -128,7 +168,8 @@ Expected<render::RenderSettings> SettingsFromJson(const nlohmann::json& json,
         if (!IsKnownKey(key)) {
             return KeyError(key,
                             "is not a render setting (width, height, spp, seed, max-depth, "
-                            "light-samples, filter, sigma, min-contribution, tile, crop)");
+                            "light-samples, filter, sigma, min-contribution, tile, crop, "
+                            "adaptive)");
         }
     }
     if (json.contains(settings::kTileSize.flag) && json.contains(kTileSizeAlias)) {
@@ -164,6 +205,8 @@ Expected<render::RenderSettings> SettingsFromJson(const nlohmann::json& json,
     if (!minContribution.ok()) return minContribution.status();
     Expected<std::optional<render::CropWindow>> crop = CropSetting(json);
     if (!crop.ok()) return crop.status();
+    Expected<std::optional<render::AdaptiveSampling>> adaptive = AdaptiveSetting(json);
+    if (!adaptive.ok()) return adaptive.status();
     if (auto it = json.find(settings::kFilter.flag); it != json.end()) {
         const bool known = it->is_string() &&
                            (*it == settings::kFilter.names[0] || *it == settings::kFilter.names[1]);
@@ -181,6 +224,7 @@ Expected<render::RenderSettings> SettingsFromJson(const nlohmann::json& json,
     s.filterSigma = *sigma;
     s.minContribution = *minContribution;
     s.crop = *crop;
+    s.adaptive = *adaptive;
     // The wire's own check, so the API never stores settings a worker would refuse.
     proto::RenderSettings wire;
     farm::ToProto(s, &wire);

@@ -12,7 +12,8 @@ namespace rayfarm::api {
 // setting_table.h): {"width": 640, "height": 480, "spp": 4, "seed": 0, "max-depth": 8,
 // "light-samples": 1, "filter": "gaussian", "sigma": 0.5, "min-contribution": 0.001953125,
 // "tile": 32, "crop": null}; "crop" is [x0, y0, x1, y1] (x1, y1 exclusive) or null for the whole
-// frame. What the API's jobs carry and `rayfarm submit` sends.
+// frame; "adaptive", only when adaptive sampling is on, is {"noise-threshold": 0.004,
+// "min-spp": 8, "max-spp": 256}. What the API's jobs carry and `rayfarm submit` sends.
 nlohmann::json SettingsToJson(const render::RenderSettings& settings);
 
 // The settings a JSON object asks for. A key that is absent takes the scene's value (for the

@@ -30,6 +30,24 @@ TEST(SettingsJson, RoundTripsEverySettingBitForBit) {
     EXPECT_TRUE(SettingsToJson(render::RenderSettings{}).at("crop").is_null());
 }
 
+TEST(SettingsJson, AdaptiveSamplingRoundTripsAndIsAbsentWhenOff) {
+    render::RenderSettings s;
+    s.adaptive = render::AdaptiveSampling{0.0125f, 9, 100};
+    const nlohmann::json json = nlohmann::json::parse(SettingsToJson(s).dump());
+    EXPECT_EQ(json.at("adaptive").at("min-spp"), 9);
+    Expected<render::RenderSettings> back = SettingsFromJson(json);
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    EXPECT_TRUE(farm::SameSettings(s, *back));
+    EXPECT_FALSE(SettingsToJson(render::RenderSettings{}).contains("adaptive"));
+    Expected<render::RenderSettings> defaults =
+        SettingsFromJson(nlohmann::json{{"adaptive", nlohmann::json::object()}});
+    ASSERT_TRUE(defaults.ok());
+    EXPECT_EQ(defaults->adaptive, render::AdaptiveSampling{});
+    Expected<render::RenderSettings> off = SettingsFromJson(nlohmann::json{{"adaptive", nullptr}});
+    ASSERT_TRUE(off.ok());
+    EXPECT_FALSE(off->adaptive.has_value());
+}
+
 TEST(SettingsJson, AbsentKeysTakeTheScenesValueThenTheDefault) {
     scene::ImageSettings scene;
     scene.width = 100;
@@ -58,6 +76,11 @@ TEST(SettingsJson, RefusalsNameTheKey) {
     EXPECT_NE(refused({{"tile", 8}, {"tile-size", 8}}).find("same setting"), std::string::npos);
     EXPECT_NE(refused({{"crop", {1, 2, 3}}}).find("\"crop\""), std::string::npos);
     EXPECT_NE(refused({{"crop", {0, 0, 700, 10}}}).find("crop"), std::string::npos);  // > width
+    EXPECT_NE(refused({{"adaptive", true}}).find("\"adaptive\""), std::string::npos);
+    EXPECT_NE(refused({{"adaptive", {{"max-spp", 0}}}}).find("\"max-spp\""), std::string::npos);
+    EXPECT_NE(refused({{"adaptive", {{"noise-threshold", 2}}}}).find("\"noise-threshold\""),
+              std::string::npos);
+    EXPECT_NE(refused({{"adaptive", {{"spp", 2}}}}).find("not an adaptive"), std::string::npos);
 }
 
 TEST(SettingsJson, TakesTheSeedAsADecimalStringAndTileSizeAsTile) {

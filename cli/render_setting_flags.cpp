@@ -66,10 +66,20 @@ void AddSceneSetting(CLI::App& cmd, const settings::Setting<int>& setting,
 }
 
 template <typename T>
-void AddSetting(CLI::App& cmd, const settings::Setting<T>& setting, T& target) {
-    cmd.add_option(Flag(setting), target, setting.help)
+CLI::Option* AddSetting(CLI::App& cmd, const settings::Setting<T>& setting, T& target) {
+    return cmd.add_option(Flag(setting), target, setting.help)
         ->capture_default_str()
         ->check(InRange(setting));
+}
+
+// --adaptive and the settings it reads, which mean nothing without it (CLI11 then says
+// "--noise-threshold requires --adaptive").
+void AddAdaptiveFlags(CLI::App& cmd, RenderSettingFlags& flags) {
+    CLI::Option* adaptive = cmd.add_flag(std::string("--") + settings::kAdaptive.flag,
+                                         flags.adaptive, settings::kAdaptive.help);
+    AddSetting(cmd, settings::kNoiseThreshold, flags.noiseThreshold)->needs(adaptive);
+    AddSetting(cmd, settings::kMinSpp, flags.minSpp)->needs(adaptive);
+    AddSetting(cmd, settings::kMaxSpp, flags.maxSpp)->needs(adaptive);
 }
 
 // --crop's syntax; whether the window lies inside the frame waits for the scene's size.
@@ -136,6 +146,7 @@ void AddRenderSettingFlags(CLI::App& cmd, RenderSettingFlags& flags) {
     AddSetting(cmd, settings::kFilterSigma, flags.sigma);
     AddSetting(cmd, settings::kMinContribution, flags.minContribution);
     AddCropFlag(cmd, flags.crop);
+    AddAdaptiveFlags(cmd, flags);
 }
 
 render::RenderSettings MergeSettings(const RenderSettingFlags& flags,
@@ -153,6 +164,9 @@ render::RenderSettings MergeSettings(const RenderSettingFlags& flags,
     s.filterSigma = flags.sigma;
     s.minContribution = flags.minContribution;
     s.crop = flags.crop;
+    if (flags.adaptive) {
+        s.adaptive = render::AdaptiveSampling{flags.noiseThreshold, flags.minSpp, flags.maxSpp};
+    }
     return s;
 }
 

@@ -25,6 +25,10 @@ struct RenderSettingFlags {
     float sigma = settings::kFilterSigma.byDefault;
     float minContribution = settings::kMinContribution.byDefault;
     std::optional<render::CropWindow> crop;  // --crop X0,Y0,X1,Y1, already parsed
+    bool adaptive = false;                   // --adaptive, and what it reads
+    float noiseThreshold = settings::kNoiseThreshold.byDefault;
+    int minSpp = settings::kMinSpp.byDefault;
+    int maxSpp = settings::kMaxSpp.byDefault;
 };
 
 // Adds one flag per render setting to `cmd`, each with the table's name, help and limits

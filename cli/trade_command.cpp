@@ -1,10 +1,14 @@
 // `rayfarm trade SCENE`: the flags of the speed-accuracy study (trade/study.h, docs/trade.md).
+#include <iterator>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "common/settings/setting_table.h"
 #include "trade/study.h"
+#include "trade/sweep_plan.h"
 
 namespace rayfarm::cli {
 
@@ -76,6 +80,12 @@ void RegisterTradeCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--max-spp", flags->maxSpp, "largest N of the NxN samples swept")
         ->capture_default_str()
         ->check(CLI::Range(1, 16));
+    cmd->add_option("--curves", flags->curves,
+                    "only these curves of the sweep: spp, light, depth, box, grid (spp x light "
+                    "samples), adaptive (default: all)")
+        ->delimiter(',')
+        ->check(CLI::IsMember(
+            std::vector<std::string>(std::begin(trade::kCurves), std::end(trade::kCurves))));
     cmd->add_flag("-q,--quiet", flags->quiet, "print only the front and the answer");
     cmd->callback([flags, &exitCode] { exitCode = TradeExitCode(trade::RunStudy(*flags)); });
 }
