@@ -28,6 +28,7 @@ Expected<TradePoint> Measure(const TradePoint& planned, const render::World& wor
         times.push_back(out.seconds);
         total += out.seconds;
         p.rays = out.rays.total();
+        p.cameraRays = out.rays.camera;
     }
     p.seconds = Median(times);
     p.repetitions = int(times.size());

@@ -60,8 +60,14 @@ render::RenderSettings SweepBase(const StudyOptions& options) {
 // Every setting of the plan measured, in plan order, until the budget would be overrun.
 Expected<std::vector<TradePoint>> RunSweep(const StudyOptions& options, const LoadedScene& scene,
                                            const image::Image& reference, int threads) {
-    const std::vector<TradePoint> plan =
+    std::vector<TradePoint> plan =
         PlanSweep(SweepBase(options), options.maxSpp, options.reference.maxDepth);
+    if (!options.curves.empty()) {
+        std::erase_if(plan, [&](const TradePoint& p) {
+            return std::find(options.curves.begin(), options.curves.end(), CurveOf(p.family)) ==
+                   options.curves.end();
+        });
+    }
     std::vector<TradePoint> points;
     util::Stopwatch budgetClock;
     double longest = 0;

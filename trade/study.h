@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "trade/reference_cache.h"
 
@@ -24,7 +25,9 @@ struct StudyOptions {
     int threads = 0;  // 0: every core
     uint64_t seed = 0;
     ReferenceQuality reference;
-    int maxSpp = 8;      // largest N of the NxN camera samples swept
+    int maxSpp = 8;  // largest N of the NxN camera samples swept
+    // Only these curves of the sweep (sweep_plan.h kCurves, e.g. "spp", "adaptive"); empty: all.
+    std::vector<std::string> curves;
     bool quiet = false;  // print only the front and the answer
 };
 

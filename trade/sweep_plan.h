@@ -10,12 +10,26 @@
 
 namespace rayfarm::trade {
 
+// The adaptive curve's points (render/adaptive_sampling.h): 2x2 grids, these noise thresholds,
+// from 8 to 256 camera samples per pixel.
+inline constexpr float kAdaptiveThresholds[] = {0.016f, 0.008f, 0.004f, 0.002f, 0.001f};
+inline constexpr int kAdaptiveMinSpp = 8;
+inline constexpr int kAdaptiveMaxSpp = 256;
+
 // The settings to try, each a point not yet measured, cheapest first so that a budget cuts the
 // costly end of each sweep. One knob at a time from `base`, plus a grid of the two knobs that
-// interact (camera samples and shadow rays), since the best use of a time budget mixes them.
+// interact (camera samples and shadow rays), since the best use of a time budget mixes them,
+// and adaptive sampling at each of kAdaptiveThresholds.
 // The sweeps of camera samples go up to `maxSpp` per axis (the depth sweep stays at 4x4), depth
 // limits up to min(8, `maxDepth`); a setting two sweeps share is planned once, in the first.
 std::vector<TradePoint> PlanSweep(const render::RenderSettings& base, int maxSpp, int maxDepth);
+
+// The short name `rayfarm trade --curves` gives a family: "spp", "light", "depth", "box",
+// "grid" or "adaptive" (the family's own name for one it does not know).
+std::string CurveOf(const std::string& family);
+
+// The curve names CurveOf gives, in plan order.
+inline constexpr const char* kCurves[] = {"spp", "light", "depth", "box", "grid", "adaptive"};
 
 // The families of `points` in the order they first appear (the plot's key).
 std::vector<std::string> FamiliesInOrder(const std::vector<TradePoint>& points);

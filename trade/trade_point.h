@@ -14,11 +14,16 @@ struct TradePoint {
     double seconds = 0;   // wall time, median of the repetitions
     int repetitions = 0;  // how many renders that median is of
     uint64_t rays = 0;
+    uint64_t cameraRays = 0;  // camera samples traced: what adaptive sampling chose to spend
     double rmse = 0, psnr = 0, ssim = 0;
 };
 
-// "4x4 L2 d8" (NxN camera samples, light samples, depth limit), " box" added for the box filter.
+// "4x4 L2 d8" (NxN camera samples, light samples, depth limit), " box" added for the box filter
+// and " adaptive T" for adaptive sampling at noise threshold T.
 std::string ShortLabel(const render::RenderSettings& settings);
+
+// Camera samples per pixel, the mean of what adaptive sampling chose: what the CSV reports.
+double SamplesPerPixel(const TradePoint& point);
 
 // The filter as `rayfarm render --filter` names it: "gaussian" or "box".
 const char* FilterName(render::FilterKind filter);
