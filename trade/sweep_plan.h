@@ -11,10 +11,11 @@
 namespace rayfarm::trade {
 
 // The adaptive curve's points (render/adaptive_sampling.h): 2x2 grids, these noise thresholds,
-// from 8 to 256 camera samples per pixel.
-inline constexpr float kAdaptiveThresholds[] = {0.016f, 0.008f, 0.004f, 0.002f, 0.001f};
+// from 8 to 64 camera samples per pixel (beyond 64 an edge pixel, whose estimate stays high,
+// costs more than it buys).
+inline constexpr float kAdaptiveThresholds[] = {0.03f, 0.02f, 0.014f, 0.01f, 0.007f};
 inline constexpr int kAdaptiveMinSpp = 8;
-inline constexpr int kAdaptiveMaxSpp = 256;
+inline constexpr int kAdaptiveMaxSpp = 64;
 
 // The settings to try, each a point not yet measured, cheapest first so that a budget cuts the
 // costly end of each sweep. One knob at a time from `base`, plus a grid of the two knobs that

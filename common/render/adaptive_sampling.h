@@ -5,16 +5,17 @@
 
 #include "common/geometry/vec.h"
 #include "common/settings/setting_table.h"
-#include "common/util/rng.h"
 
 namespace rayfarm::render {
 
 // Adaptive sampling that keeps the image a function of the scene and the settings alone.
 //
 // A pixel takes its samples in *passes*: each pass is one NxN jittered grid, one sample in each
-// of the pixel's sub-pixel cells, and pass p > 0 draws all its random numbers from the pixel's
-// own stream under a hash of p (PassPixelHash), so pass 0 is the uniform image's grid and every
-// pass is a fresh stratified set (camera jitter, light, gloss and translucency strata). After
+// of the pixel's sub-pixel cells. Pass p draws its random numbers from the pixel's own stream:
+// pass 0 is the uniform image's grid, and each later pass takes every sample's same strata
+// (its cell, its light, gloss and translucency strata) with the next point of a scrambled
+// (0,2)-sequence inside each (render/progressive_point.h), so the passes together stay
+// stratified: four passes of a 2x2 grid are as evenly spread as a 4x4 grid. After
 // each pass the pixel's noise is estimated from its own samples only (PixelNoise), and the
 // pixel takes another pass while the estimate is above the threshold, between the minimum and
 // maximum pass counts. Nothing of a neighbour, a tile or a thread enters the decision, so a
@@ -49,14 +50,6 @@ struct PassLimits {
 // The passes of `adaptive` over an NxN grid: its sample counts rounded up to whole grids, at
 // least two (the noise estimate compares passes), and the maximum never below the minimum.
 PassLimits PassLimitsOf(const AdaptiveSampling& adaptive, int samplesPerAxis);
-
-// The hash pass `pass` of a pixel draws from, given the pixel's util::PixelHash: the pixel's
-// own for pass 0, so that the first grid is the uniform render's sample for sample.
-constexpr uint64_t PassPixelHash(uint64_t pixelHash, int pass) {
-    if (pass == 0) return pixelHash;
-    // Tagged ("pass"), so that no pass's stream is one a sample index of pass 0 draws.
-    return util::HashCombine(pixelHash, (uint64_t(uint32_t(pass)) << 32) | 0x70617373ULL);
-}
 
 // One pixel's samples as its passes arrive: the sum of each cell's samples, for the cell means
 // reconstruction takes, and the sum of squares, for the noise estimate. Sized for a grid at

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/render/integrator.h"
+#include "common/render/progressive_point.h"
 #include "common/render/tile_renderer.h"
 
 // Every allocation of this test program is counted, so a test can say that sampling more
@@ -57,12 +58,29 @@ TEST(PassLimits, APixelGoesOnWhileNoisyUpToTheMaximum) {
     EXPECT_FALSE(limits.WantsAnother(4, 1.0f));  // the maximum
 }
 
-TEST(PassPixelHash, PassZeroIsThePixelsOwnStreamAndEveryPassAnother) {
-    const uint64_t pixel = util::PixelHash(7, 3, 4);
-    EXPECT_EQ(PassPixelHash(pixel, 0), pixel);
-    EXPECT_NE(PassPixelHash(pixel, 1), pixel);
-    EXPECT_NE(PassPixelHash(pixel, 1), PassPixelHash(pixel, 2));
-    EXPECT_NE(PassPixelHash(pixel, 1), PassPixelHash(util::PixelHash(7, 4, 3), 1));
+TEST(ProgressivePoint, PassZeroIsTheUniformRendersNumber) {
+    for (const uint64_t bits : {uint64_t(0), uint64_t(0x0123456789abcdefULL), ~uint64_t(0)}) {
+        const util::Uniform2 uniform = util::ToUniform2(bits);
+        const util::Uniform2 first = ProgressivePoint::Get(bits, 0);
+        EXPECT_TRUE(SameBits(uniform.u, first.u) && SameBits(uniform.v, first.v));
+    }
+}
+
+// The first 2^m passes of a decision put one point in each of 2^m equal boxes of every shape
+// (a (0,m,2)-net): checked for 16 passes over the 1x16, 2x8, 4x4, 8x2 and 16x1 boxes.
+TEST(ProgressivePoint, PassesStratifyTheirDecision) {
+    for (const uint64_t bits : {uint64_t(7), uint64_t(0xfeedfacecafef00dULL)}) {
+        for (int columnsLog = 0; columnsLog <= 4; ++columnsLog) {
+            const int columns = 1 << columnsLog, rows = 16 / columns;
+            std::vector<int> hits(16, 0);
+            for (uint32_t pass = 0; pass < 16; ++pass) {
+                const util::Uniform2 p = ProgressivePoint::Get(bits, pass);
+                ASSERT_TRUE(p.u >= 0.0f && p.u < 1.0f && p.v >= 0.0f && p.v < 1.0f);
+                ++hits[size_t(int(p.v * float(rows)) * columns + int(p.u * float(columns)))];
+            }
+            for (int h : hits) EXPECT_EQ(h, 1) << columns << " x " << rows;
+        }
+    }
 }
 
 TEST(PixelNoise, AnEdgeBetweenCellsIsNotNoiseButWhatChangesFromPassToPassIs) {

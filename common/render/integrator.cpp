@@ -6,7 +6,6 @@
 
 #include "common/geometry/constants.h"
 #include "common/geometry/frame.h"
-#include "common/render/adaptive_sampling.h"
 #include "common/render/decision.h"
 #include "common/render/lobe.h"
 #include "common/render/optics.h"
@@ -86,13 +85,12 @@ void IntegratorOf<Observer>::SamplePixel(int px, int py, Color* radiance, RayCou
         std::fill(radiance, radiance + count, Color(0.0f));
         return;
     }
-    const uint64_t pixelHash =
-        PassPixelHash(util::PixelHash(settings_.seed, uint32_t(px), uint32_t(py)), pass);
+    const uint64_t pixelHash = util::PixelHash(settings_.seed, uint32_t(px), uint32_t(py));
     const float cell = 1.0f / float(n);
     // Every camera ray of the pixel first. They do not depend on each other, so their hashes,
     // divisions and square roots overlap; made one before each trace, each waited alone.
     for (int s = 0; s < count; ++s) {
-        const Vec2 jitter = StratifiedSampler(pixelHash, s, n).PixelJitter();
+        const Vec2 jitter = StratifiedSampler(pixelHash, s, n, pass).PixelJitter();
         const int column = s % n;  // of the sample's cell in the pixel's n x n grid
         const int row = s / n;
         const float filmX = float(px) + (float(column) + jitter.x) * cell;
@@ -121,7 +119,7 @@ void IntegratorOf<Observer>::SamplePixel(int px, int py, Color* radiance, RayCou
         }
         const Color c = cameraHitFound_[size_t(s)]
                             ? Shade(cameraRays_[size_t(s)], cameraHits_[size_t(s)], 1, Color(1.0f),
-                                    kCameraPath, StratifiedSampler(pixelHash, s, n), rays)
+                                    kCameraPath, StratifiedSampler(pixelHash, s, n, pass), rays)
                             : world_.background;
         // A last line of defence: the image must never hold NaN or Inf, whatever the input.
         radiance[s] = IsFinite(c) ? c : Color(0.0f);

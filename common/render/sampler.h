@@ -5,6 +5,7 @@
 
 #include "common/geometry/vec.h"
 #include "common/render/decision.h"
+#include "common/render/progressive_point.h"
 #include "common/util/permutation.h"
 #include "common/util/rng.h"
 
@@ -21,15 +22,19 @@ public:
         : StratifiedSampler(util::PixelHash(seed, uint32_t(px), uint32_t(py)), sampleIndex,
                             samplesPerAxis) {}
     // The same from the pixel's util::PixelHash, for a caller that keeps it across samples.
-    StratifiedSampler(uint64_t pixelHash, int sampleIndex, int samplesPerAxis)
+    // `pass` is an adaptive pixel's (adaptive_sampling.h): pass 0 is the uniform render's
+    // sample, and each later pass takes the same strata with the next point inside each of
+    // them (ProgressivePoint), so the passes together stay stratified.
+    StratifiedSampler(uint64_t pixelHash, int sampleIndex, int samplesPerAxis, int pass = 0)
         : pixelHash_(pixelHash),
           sample_(uint32_t(sampleIndex)),
-          samplesPerAxis_(uint32_t(samplesPerAxis)) {}
+          samplesPerAxis_(uint32_t(samplesPerAxis)),
+          pass_(uint32_t(pass)) {}
 
     // The jitter of the camera sample inside its own sub-pixel cell, in [0, 1)^2.
     Vec2 PixelJitter() const {
-        util::Uniform2 u = util::ToUniform2(
-            util::HashKeyOfPixel(pixelHash_, sample_, uint64_t(Decision::kPixelJitter), 0));
+        util::Uniform2 u = ProgressivePoint::Get(
+            util::HashKeyOfPixel(pixelHash_, sample_, uint64_t(Decision::kPixelJitter), 0), pass_);
         return {u.u, u.v};
     }
 
@@ -44,8 +49,8 @@ public:
             util::PermuteIndex(sample_ * uint32_t(subCount) + uint32_t(subIndex), strata, shuffle);
         const uint32_t columns = samplesPerAxis_;
         const uint32_t rows = strata / columns;
-        util::Uniform2 u = util::ToUniform2(
-            util::HashKeyOfPixel(pixelHash_, sample_, decision, uint64_t(subIndex) + 1));
+        util::Uniform2 u = ProgressivePoint::Get(
+            util::HashKeyOfPixel(pixelHash_, sample_, decision, uint64_t(subIndex) + 1), pass_);
         const uint32_t column = stratum % columns;
         const uint32_t row = stratum / columns;
         // Rounding can carry (k + 0.99999994) / n up to exactly 1; keep the half-open range.
@@ -59,6 +64,7 @@ private:
     uint64_t pixelHash_;
     uint32_t sample_;
     uint32_t samplesPerAxis_;
+    uint32_t pass_;
 };
 
 }  // namespace rayfarm::render
