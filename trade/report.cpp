@@ -126,12 +126,15 @@ std::string AdaptiveAgainstUniform(const std::vector<TradePoint>& points) {
         return line;
     }
     const TradePoint& a = points[*best];
+    // "2.00x less time" when adaptive is faster, "1.50x more time" when it is slower.
+    const bool faster = a.seconds <= u.seconds;
+    const double ratio = faster ? (a.seconds > 0 ? u.seconds / a.seconds : 0.0)
+                                : (u.seconds > 0 ? a.seconds / u.seconds : 0.0);
     std::snprintf(line, sizeof line,
                   "adaptive sampling: %s reaches uniform %s's %.2f dB (%.2f dB, %.1f samples per "
-                  "pixel) in %.3f s against %.3f s: %.2fx less time\n",
+                  "pixel) in %.3f s against %.3f s: %.2fx %s time\n",
                   ShortLabel(a.settings).c_str(), ShortLabel(u.settings).c_str(), u.psnr, a.psnr,
-                  SamplesPerPixel(a), a.seconds, u.seconds,
-                  a.seconds > 0 ? u.seconds / a.seconds : 0.0);
+                  SamplesPerPixel(a), a.seconds, u.seconds, ratio, faster ? "less" : "more");
     return line;
 }
 

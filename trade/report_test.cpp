@@ -95,6 +95,10 @@ TEST(TradeReport, AdaptiveIsSetAgainstTheUniformFourByFourAtItsPsnr) {
     EXPECT_EQ(AdaptiveAgainstUniform(points),
               "adaptive sampling: 2x2 L1 d8 adaptive 0.004 reaches uniform 4x4 L1 d8's 43.70 dB "
               "(44.00 dB, 20.0 samples per pixel) in 0.300 s against 0.600 s: 2.00x less time\n");
+    std::vector<TradePoint> slower = {points[0], points[2]};
+    slower[1].seconds = 0.9;
+    EXPECT_NE(AdaptiveAgainstUniform(slower).find("0.900 s against 0.600 s: 1.50x more time\n"),
+              std::string::npos);
     EXPECT_NE(AdaptiveAgainstUniform({points[0], points[1]}).find("no threshold measured reaches"),
               std::string::npos);
     EXPECT_EQ(AdaptiveAgainstUniform({points[0]}), "");
