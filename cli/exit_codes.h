@@ -1,5 +1,10 @@
 #pragma once
 
+#include <cstdio>
+#include <string>
+
+#include "common/util/status.h"
+
 // The exit codes of every rayfarm verb: one table, so a script can tell a typo from a broken
 // scene from a full disk from a farm that never came up. `rayfarm --help` prints kExitCodeTable
 // and docs/cli.md repeats it; tests/cli/cli_test.cpp holds every verb to it.
@@ -32,5 +37,12 @@ inline constexpr const char* kExitCodeTable =
     "  4        an output cannot be written: the image, --stats, a converted scene, a key\n"
     "  5        the farm failed: no worker connected, --resume refused, cannot listen\n"
     "  128+N    ended by signal N (130: Ctrl-C, 143: SIGTERM)\n";
+
+// Says why on stderr, as every verb does ("rayfarm: error: ..."), and returns `exitCode`.
+inline int Fail(const std::string& message, int exitCode) {
+    std::fprintf(stderr, "rayfarm: error: %s\n", message.c_str());
+    return exitCode;
+}
+inline int Fail(const Status& status, int exitCode) { return Fail(status.message(), exitCode); }
 
 }  // namespace rayfarm::cli

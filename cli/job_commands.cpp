@@ -10,11 +10,6 @@
 namespace rayfarm::cli {
 namespace {
 
-int Fail(const std::string& message, int exitCode) {
-    std::fprintf(stderr, "rayfarm: error: %s\n", message.c_str());
-    return exitCode;
-}
-
 // A job id that is not there, a move its state refuses: the user's mistake; else the service's.
 int FailReply(const Reply& reply) {
     const bool usersMistake = reply.status == 400 || reply.status == 404 || reply.status == 409;

@@ -22,11 +22,6 @@ std::string LowerExtension(const std::string& path) {
     return ext;
 }
 
-int Fail(const std::string& message, int exitCode) {
-    std::fprintf(stderr, "rayfarm: error: %s\n", message.c_str());
-    return exitCode;
-}
-
 // Writes beside the target, then renames: a failed write leaves no partial file.
 Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
     const std::string temporary = path + ".part";

@@ -60,12 +60,6 @@ struct RenderFlags {
 constexpr const char* kKnownExtensions[] = {".png", ".jpg", ".jpeg", ".tif", ".tiff",
                                             ".exr", ".hdr", ".bmp",  ".ppm", ".tga"};
 
-// Says why on stderr, as every verb does, and returns `exitCode`.
-int Fail(const Status& status, int exitCode) {
-    std::fprintf(stderr, "rayfarm: error: %s\n", status.message().c_str());
-    return exitCode;
-}
-
 // Checks before rendering that the output can be written and encoded, so a long render is
 // never lost to a typo in its file name, a read-only folder or a missing image module.
 Status CheckOutputPath(const std::string& path) {

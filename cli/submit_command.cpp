@@ -30,11 +30,6 @@ struct SubmitFlags {
     bool quiet = false;
 };
 
-int Fail(const std::string& message, int exitCode) {
-    std::fprintf(stderr, "rayfarm: error: %s\n", message.c_str());
-    return exitCode;
-}
-
 // Uploads the blobs the service lacks; an error message, or "".
 std::string UploadMissing(ServiceClient& client, const SubmissionRequest& request) {
     nlohmann::json hashes = nlohmann::json::array();

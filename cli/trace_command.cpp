@@ -29,11 +29,6 @@ struct TraceFlags {
     RenderSettingFlags settings;
 };
 
-int Fail(const std::string& message, int exitCode) {
-    std::fprintf(stderr, "rayfarm: error: %s\n", message.c_str());
-    return exitCode;
-}
-
 bool Finite(const Vec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }

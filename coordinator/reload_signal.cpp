@@ -7,23 +7,23 @@
 namespace rayfarm::coordinator {
 namespace {
 
-volatile std::sig_atomic_t received = 0;
+volatile std::sig_atomic_t reloadRequested = 0;
 struct sigaction previousHangup {};
 
-extern "C" void RecordReloadSignal(int) { received = 1; }
+extern "C" void RecordReloadSignal(int) { reloadRequested = 1; }
 
 }  // namespace
 
 ReloadSignal::ReloadSignal() {
-    received = 0;
+    reloadRequested = 0;
     InstallInterruptingHandler(SIGHUP, RecordReloadSignal, &previousHangup);
 }
 
 ReloadSignal::~ReloadSignal() { sigaction(SIGHUP, &previousHangup, nullptr); }
 
 bool ReloadSignal::Take() {
-    if (received == 0) return false;
-    received = 0;
+    if (reloadRequested == 0) return false;
+    reloadRequested = 0;
     return true;
 }
 

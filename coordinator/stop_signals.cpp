@@ -7,16 +7,16 @@
 namespace rayfarm::coordinator {
 namespace {
 
-volatile std::sig_atomic_t received = 0;
+volatile std::sig_atomic_t stopSignalReceived = 0;
 struct sigaction previousInt {};
 struct sigaction previousTerm {};
 
-extern "C" void RecordStopSignal(int signal) { received = signal; }
+extern "C" void RecordStopSignal(int signal) { stopSignalReceived = signal; }
 
 }  // namespace
 
 StopSignals::StopSignals() {
-    received = 0;
+    stopSignalReceived = 0;
     InstallInterruptingHandler(SIGINT, RecordStopSignal, &previousInt);
     InstallInterruptingHandler(SIGTERM, RecordStopSignal, &previousTerm);
 }
@@ -26,6 +26,6 @@ StopSignals::~StopSignals() {
     sigaction(SIGTERM, &previousTerm, nullptr);
 }
 
-int StopSignals::Received() { return received; }
+int StopSignals::Received() { return stopSignalReceived; }
 
 }  // namespace rayfarm::coordinator
