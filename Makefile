@@ -61,11 +61,15 @@ tsan: deps
 
 # clang-tidy over every non-test source of ours, with the checks of .clang-tidy; fails on a
 # warning. Slow (minutes on 2 cores), so not part of make test.
+# Its own build folder, without unity builds: compile_commands.json must name every file.
+TIDY_BUILD ?= build-tidy
 .PHONY: tidy
-tidy: configure
-	cmake --build $(BUILD) -j $(JOBS) --target rayfarm_proto
+tidy: deps
+	cmake -S . -B $(TIDY_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DRAYFARM_UNITY_BUILD=OFF \
+	    $(CMAKE_FLAGS)
+	cmake --build $(TIDY_BUILD) -j $(JOBS) --target rayfarm_proto
 	git ls-files '*.cpp' | grep -v '_test\.cpp$$' | grep -v '^tests/' | \
-	    xargs run-clang-tidy-14 -quiet -p $(BUILD) -j $(JOBS)
+	    xargs run-clang-tidy-14 -quiet -p $(TIDY_BUILD) -j $(JOBS)
 
 # The speed-accuracy trade (docs/trade.md): the showcase, then one scene per feature. Writes
 # out/trade/<scene>.csv and .png; the references are cached there. Exit 3 (no setting reaches

@@ -23,3 +23,8 @@ rayfarm_add_test(api_test SOURCES ${api_tests} LIBS rayfarm::api PkgConfig::HTTP
                  LABELS "api")
 # The OpenAPI description the test holds the server to.
 target_compile_definitions(api_test PRIVATE RAYFARM_OPENAPI="${CMAKE_SOURCE_DIR}/docs/openapi.json")
+# One translation unit (a unity build): each file parsed nlohmann/json and protobuf again;
+# together about a quarter of the CPU time, on `make demo`'s path. No pixel is computed here.
+# A name private to one file must not repeat in another.
+set_target_properties(rayfarm_api PROPERTIES UNITY_BUILD ${RAYFARM_UNITY_BUILD}
+                      UNITY_BUILD_BATCH_SIZE 0)

@@ -26,3 +26,9 @@ target_link_libraries(rayfarm PRIVATE rayfarm_cli_setting_flags rayfarm::coordin
                       nlohmann_json::nlohmann_json rayfarm::warnings)
 target_compile_definitions(rayfarm PRIVATE RAYFARM_VERSION="${PROJECT_VERSION}"
                            RAYFARM_GIT_REV="${RAYFARM_GIT_REV}")
+# One translation unit for the verbs (a unity build): each verb's file alone parsed CLI11 and
+# compiled its inline code again, ~9 s of CPU for a 60-line file; together they take about a
+# tenth of the CPU time, which is most of `make demo`'s build. No pixel is computed here, so
+# no image byte can change. A name private to one verb's file must not repeat in another.
+set_target_properties(rayfarm PROPERTIES UNITY_BUILD ${RAYFARM_UNITY_BUILD}
+                      UNITY_BUILD_BATCH_SIZE 0)

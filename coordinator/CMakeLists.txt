@@ -14,3 +14,9 @@ rayfarm_add_test(journal_test SOURCES journal_test.cpp LIBS rayfarm::coordinator
 rayfarm_add_test(coordinator_test SOURCES tile_book_test.cpp job_board_test.cpp farm_hello_test.cpp
                  farm_journal_test.cpp verify_test.cpp farm_processes_test.cpp
                  LIBS rayfarm::coordinator LABELS "farm")
+# One translation unit (a unity build): each small farm_*.cpp parsed ZeroMQ, protobuf and the
+# job store again (~6 s of CPU apiece); together about a sixth of that, on `make demo`'s path.
+# The tracing is in common/render, built as ever, so no image byte can change. A name private
+# to one file must not repeat in another.
+set_target_properties(rayfarm_coordinator PROPERTIES UNITY_BUILD ${RAYFARM_UNITY_BUILD}
+                      UNITY_BUILD_BATCH_SIZE 0)
