@@ -37,7 +37,7 @@ endif()
 # cli/, coordinator/ and api/ compile as one translation unit each (see their CMakeLists):
 # the same headers parsed once, not once a file. `make tidy` turns it off so that clang-tidy
 # finds every file in compile_commands.json.
-option(RAYFARM_UNITY_BUILD "Compile cli/, coordinator/ and api/ as one translation unit each" ON)
+option(RAYFARM_UNITY_BUILD "Compile cli/, coordinator/, api/ and worker/ as one translation unit each" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # Executables find run-time modules (common/image/oiio) in ../lib: build/bin and build/tests

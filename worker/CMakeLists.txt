@@ -6,6 +6,9 @@ target_include_directories(rayfarm_worker PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rayfarm_worker PUBLIC rayfarm::farm rayfarm::net rayfarm::render
                       rayfarm::scene rayfarm::util PRIVATE rayfarm::warnings)
 add_library(rayfarm::worker ALIAS rayfarm_worker)
+# One translation unit, as cli/ coordinator/ and api/: the demo waits on the worker's build.
+set_target_properties(rayfarm_worker PROPERTIES UNITY_BUILD ${RAYFARM_UNITY_BUILD}
+                      UNITY_BUILD_BATCH_SIZE 0)
 
 add_executable(rayfarm-worker main.cpp)
 target_link_libraries(rayfarm-worker PRIVATE rayfarm::worker CLI11::CLI11 rayfarm::warnings)
