@@ -63,45 +63,32 @@ Expected<std::string> ReadToken(const std::string& path) {
 
 int RunServe(const ServeFlags& flags) {
     if (flags.listen.empty() && flags.workers == 0) {
-        std::fprintf(stderr,
-                     "rayfarm: error: serve needs workers: --listen ENDPOINT for remote ones, "
-                     "--workers N for local ones, or both\n");
-        return kExitUsage;
+        return Fail(
+            "serve needs workers: --listen ENDPOINT for remote ones, --workers N for "
+            "local ones, or both",
+            kExitUsage);
     }
     if (!flags.listen.empty()) {
-        if (Status s = CheckListenEndpoint(flags.listen); !s.ok()) {
-            std::fprintf(stderr, "rayfarm: error: %s\n", s.message().c_str());
-            return kExitUsage;
-        }
+        if (Status s = CheckListenEndpoint(flags.listen); !s.ok()) return Fail(s, kExitUsage);
     }
     api::HttpApiOptions http;
     if (!ParseHttpAddress(flags.http, &http)) {
-        std::fprintf(stderr, "rayfarm: error: --http %s: expected HOST:PORT, e.g. 127.0.0.1:8080\n",
-                     flags.http.c_str());
-        return kExitUsage;
+        return Fail("--http " + flags.http + ": expected HOST:PORT, e.g. 127.0.0.1:8080",
+                    kExitUsage);
     }
     if (!flags.httpTokenFile.empty()) {
         Expected<std::string> token = ReadToken(flags.httpTokenFile);
-        if (!token.ok()) {
-            std::fprintf(stderr, "rayfarm: error: %s\n", token.status().message().c_str());
-            return kExitInput;
-        }
+        if (!token.ok()) return Fail(token.status(), kExitInput);
         http.token = *token;
     }
     Expected<service::JobStore> store = service::JobStore::Open(flags.state);
-    if (!store.ok()) {
-        std::fprintf(stderr, "rayfarm: error: %s\n", store.status().message().c_str());
-        return kExitInput;
-    }
+    if (!store.ok()) return Fail(store.status(), kExitInput);
     spdlog::info("serve: state in {} (schema {})", store->path(),
                  service::JobStore::SchemaVersion());
     service::FarmStatusBoard status;
     std::atomic<bool> jobsChanged{false};
     api::HttpApi server(*store, status, http, [&jobsChanged] { jobsChanged = true; });
-    if (Status started = server.Start(); !started.ok()) {
-        std::fprintf(stderr, "rayfarm: error: %s\n", started.message().c_str());
-        return kExitUsage;
-    }
+    if (Status started = server.Start(); !started.ok()) return Fail(started, kExitUsage);
     // On stderr at every log level: scripts and tests read the port chosen for :0 here.
     std::fprintf(stderr, "rayfarm serve: HTTP API and dashboard on http://%s:%d/\n",
                  http.host.c_str(), server.Port());
@@ -125,11 +112,7 @@ int RunServe(const ServeFlags& flags) {
         coordinator::ServeFarm(*store, status, options, serve, &jobsChanged, nullptr);
     status.Close();  // wakes the event streams, so the server stops at once
     server.Stop();
-    if (!served.ok()) {
-        std::fprintf(stderr, "rayfarm: error: %s\n", served.message().c_str());
-        return kExitFarm;
-    }
-    return 0;
+    return served.ok() ? 0 : Fail(served, kExitFarm);
 }
 
 }  // namespace
