@@ -155,12 +155,12 @@ struct HttpApi::Impl {
     StreamSlots streamSlots;
     StreamSlots imageSlots;
 
-    Impl(service::JobStore& store, service::FarmStatusBoard& status, HttpApiOptions options,
-         std::function<void()> onJobsChanged)
-        : store(store),
-          status(status),
-          options(std::move(options)),
-          onJobsChanged(std::move(onJobsChanged)),
+    Impl(service::JobStore& jobStore, service::FarmStatusBoard& farmStatus,
+         HttpApiOptions apiOptions, std::function<void()> jobsChanged)
+        : store(jobStore),
+          status(farmStatus),
+          options(std::move(apiOptions)),
+          onJobsChanged(std::move(jobsChanged)),
           streamSlots(this->options.maxEventStreams),
           imageSlots(this->options.maxImageAssemblies) {}
 

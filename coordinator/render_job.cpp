@@ -10,18 +10,18 @@
 
 namespace rayfarm::coordinator {
 
-RenderJob::RenderJob(std::shared_ptr<const farm::SceneBundle> bundle,
-                     const render::RenderSettings& settings, uint64_t renderId, JobBoard& board,
+RenderJob::RenderJob(std::shared_ptr<const farm::SceneBundle> sharedBundle,
+                     const render::RenderSettings& jobSettings, uint64_t id, JobBoard& board,
                      const TileBookRules& rules, int priority)
-    : bundleOwner(std::move(bundle)),
+    : bundleOwner(std::move(sharedBundle)),
       bundle(*bundleOwner),
-      settings(settings),
-      renderId(renderId),
-      filter(settings.filter, settings.samplesPerAxis, settings.filterSigma),
-      layout(settings, filter),
+      settings(jobSettings),
+      renderId(id),
+      filter(jobSettings.filter, jobSettings.samplesPerAxis, jobSettings.filterSigma),
+      layout(jobSettings, filter),
       assembler(layout, filter),
-      book(board.Add(renderId, layout.tileCount(), rules, priority)),
-      ownRenderer(this->bundle, settings) {
+      book(board.Add(id, layout.tileCount(), rules, priority)),
+      ownRenderer(bundle, jobSettings) {
     book.SetDealOrder(render::SpreadTileOrder(layout.tilesX(), layout.tilesY()));
 }
 
