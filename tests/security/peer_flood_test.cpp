@@ -273,8 +273,10 @@ protected:
             std::printf(
                 "[ numbers  ] %-34s %llu connections, %llu said hello, %llu closed silent, "
                 "%llu closed beyond the bound\n",
-                "", (unsigned long long)gate->accepted, (unsigned long long)gate->introduced,
-                (unsigned long long)gate->closedSilent, (unsigned long long)gate->closedExcess);
+                "", static_cast<unsigned long long>(gate->accepted),
+                static_cast<unsigned long long>(gate->introduced),
+                static_cast<unsigned long long>(gate->closedSilent),
+                static_cast<unsigned long long>(gate->closedExcess));
         }
         return result;
     }
