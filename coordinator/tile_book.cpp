@@ -1,8 +1,9 @@
+// TileBook: workers joining and leaving, their answers (accepted, failed, rejected, blocked),
+// failures counted against tiles and workers, and the lookups the other parts share.
 #include "coordinator/tile_book.h"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
+#include <utility>
 
 #include "common/util/check.h"
 #include "common/util/log.h"
@@ -20,29 +21,6 @@ TileBook::TileBook(uint64_t renderId, int tileCount, const TileBookRules& rules,
       tiles_(size_t(tileCount)),
       verify_(TilesToVerify(rules.verifySeed, tileCount, rules.verifyFraction)) {
     for (int i = 0; i < tileCount; ++i) pending_.push_back(i);
-}
-
-void TileBook::MarkDone(int tileIndex) {
-    RAYFARM_CHECK(tileIndex >= 0 && tileIndex < int(tiles_.size()));
-    Tile& tile = tiles_[size_t(tileIndex)];
-    RAYFARM_CHECK(tile.stage == Stage::kPending && tile.attempts == 0);
-    tile.stage = Stage::kDone;
-    pending_.erase(std::find(pending_.begin(), pending_.end(), tileIndex));
-    ++done_;
-}
-
-void TileBook::SetDealOrder(const std::vector<int>& order) {
-    RAYFARM_CHECK(order.size() == tiles_.size());
-    std::vector<uint8_t> seen(tiles_.size(), 0);
-    std::deque<int> pending;
-    for (int index : order) {
-        RAYFARM_CHECK(index >= 0 && index < int(tiles_.size()) && !seen[size_t(index)]);
-        seen[size_t(index)] = 1;
-        const Tile& tile = tiles_[size_t(index)];
-        RAYFARM_CHECK(tile.attempts == 0);
-        if (tile.stage == Stage::kPending) pending.push_back(index);
-    }
-    pending_ = std::move(pending);
 }
 
 void TileBook::Join(const std::string& peer, const std::string& name) {
@@ -149,103 +127,6 @@ Verdict TileBook::Accept(const std::string& peer, const farm::TileKey& key) {
     return Verdict::kIntoImage;
 }
 
-void TileBook::Checked(int tileIndex, bool same) {
-    RAYFARM_CHECK(tileIndex >= 0 && tileIndex < tileCount());
-    Tile& tile = tiles_[size_t(tileIndex)];
-    RAYFARM_CHECK(tile.stage == Stage::kChecking && !tile.checker.empty() && !tile.ownPending);
-    if (same) {
-        ++counters_.tilesChecked;
-        tile.stage = Stage::kDone;
-        tile.checker.clear();
-        ++done_;
-        return;
-    }
-    ++counters_.mismatches;
-    spdlog::warn(
-        "farm: render {}: tile {}: the results of workers {} and {} differ; the "
-        "coordinator renders it to tell which lied",
-        farm::ShortRenderId(renderId_), tileIndex, NameOf(tile.claimedBy), NameOf(tile.checker));
-    RenderHere(tileIndex);
-}
-
-bool TileBook::WantsOwnResult(int tileIndex) const {
-    return tileIndex >= 0 && tileIndex < tileCount() && tiles_[size_t(tileIndex)].ownPending;
-}
-
-int TileBook::OwnRendersPending() const {
-    return int(std::count_if(tiles_.begin(), tiles_.end(),
-                             [](const Tile& tile) { return tile.ownPending; }));
-}
-
-void TileBook::Judge(int tileIndex, bool claimMatches, bool checkMatches) {
-    RAYFARM_CHECK(WantsOwnResult(tileIndex));
-    Tile& tile = tiles_[size_t(tileIndex)];
-    RAYFARM_CHECK(tile.stage == Stage::kChecking && tile.copies.empty());
-    const std::string claimant = tile.claimedBy;
-    const std::string checker = tile.checker;
-    // The coordinator's own bytes go into the image: no later verdict on a worker can touch
-    // this tile.
-    tile.ownPending = false;
-    tile.stage = Stage::kDone;
-    tile.claimedBy.clear();
-    tile.checker.clear();
-    ++done_;
-    ++counters_.tilesChecked;
-    if (checker.empty() && !claimMatches) ++counters_.mismatches;  // the coordinator checked
-    const std::string tileName = "tile " + std::to_string(tileIndex);
-    if (!claimMatches) {
-        Distrust(claimant, "its result for " + tileName + " is not the coordinator's own");
-    }
-    if (!checker.empty() && !checkMatches) {
-        Distrust(checker, "its check of " + tileName + " is not the coordinator's own");
-    }
-}
-
-void TileBook::RenderHere(int index) {
-    tiles_[size_t(index)].ownPending = true;
-    ++counters_.ownRenders;
-    orders_.push_back({Order::Kind::kRenderHere, "", farm::TileKey{renderId_, index, 0}});
-}
-
-void TileBook::Distrust(const std::string& peer, const std::string& why) {
-    if (peer.empty()) return;
-    const std::string name = NameOf(peer);
-    if (WorkerBook* worker = Find(peer)) {
-        if (worker->liar) return;
-        worker->liar = true;
-        Block(peer, why);
-    } else {
-        const Departed* departed = FindDeparted(peer);
-        if (departed && departed->liar) return;
-        spdlog::warn("farm: render {}: worker {} (gone) is blocked for the rest of the render: {}",
-                     farm::ShortRenderId(renderId_), name, why);
-        RememberDeparted({peer, name, true, true});  // not to come back
-    }
-    counters_.liars.push_back(name);
-    int discarded = 0;
-    for (int index = 0; index < tileCount(); ++index) {
-        Tile& tile = tiles_[size_t(index)];
-        if (tile.claimedBy != peer) continue;
-        if (tile.stage != Stage::kDone && tile.stage != Stage::kChecking) continue;
-        orders_.push_back({Order::Kind::kDiscard, peer, farm::TileKey{renderId_, index, 0}});
-        if (tile.stage == Stage::kDone) --done_;
-        const std::vector<Copy> checks = std::move(tile.copies);
-        tile.copies.clear();
-        for (const Copy& copy : checks) Cancel(index, copy, "it checks a liar's result");
-        std::erase(checks_, index);
-        tile.claimedBy.clear();
-        tile.checker.clear();
-        tile.ownPending = false;  // a stale own result is dropped (WantsOwnResult)
-        Requeue(index);
-        ++discarded;
-    }
-    counters_.tilesDiscarded += discarded;
-    spdlog::warn(
-        "farm: render {}: worker {} lied: the {} other tiles whose result it sent "
-        "are discarded and rendered again",
-        farm::ShortRenderId(renderId_), name, discarded);
-}
-
 Status TileBook::Fail(const std::string& peer, const farm::TileKey& key,
                       const std::string& message) {
     Tile* tile = Find(key);
@@ -280,92 +161,6 @@ void TileBook::Block(const std::string& peer, const std::string& why) {
     worker->blocked = true;
     spdlog::warn("farm: render {}: worker {} is blocked for the rest of the render: {}",
                  farm::ShortRenderId(renderId_), worker->name, why);
-}
-
-Status TileBook::ExpireDeadlines() {
-    if (rules_.tileTimeoutSeconds > 0) return ExpireAtTimeout();
-    ExpireAtDefaultDeadline();
-    return Status::Ok();
-}
-
-Status TileBook::ExpireAtTimeout() {
-    const auto now = now_();
-    for (int index = 0; index < tileCount(); ++index) {
-        Tile& tile = tiles_[size_t(index)];
-        if (tile.stage != Stage::kOut && tile.stage != Stage::kChecking) continue;
-        std::vector<Copy> expired;
-        std::erase_if(tile.copies, [&](const Copy& c) {
-            const bool late = net::SecondsBetween(c.dealt, now) > rules_.tileTimeoutSeconds;
-            if (late) expired.push_back(c);
-            return late;
-        });
-        for (const Copy& copy : expired) {
-            char message[96];
-            std::snprintf(message, sizeof message, "no result within the %g s tile deadline",
-                          rules_.tileTimeoutSeconds);
-            ++counters_.tilesTimedOut;
-            spdlog::warn("farm: render {}: worker {}: tile {} attempt {}: {}",
-                         farm::ShortRenderId(renderId_), NameOf(copy.peer), index, copy.attempt,
-                         message);
-            Cancel(index, copy, "past its deadline");
-            RAYFARM_RETURN_IF_ERROR(RecordFailure(index, copy.peer, message, true));
-        }
-    }
-    return Status::Ok();
-}
-
-void TileBook::ExpireAtDefaultDeadline() {
-    const auto now = now_();
-    for (int index = 0; index < tileCount(); ++index) {
-        Tile& tile = tiles_[size_t(index)];
-        if (tile.stage != Stage::kOut && tile.stage != Stage::kChecking) continue;
-        const double deadline = DefaultDeadlineSeconds(tile);
-        std::vector<Copy> expired;
-        std::erase_if(tile.copies, [&](const Copy& c) {
-            const bool late = net::SecondsBetween(c.dealt, now) > deadline;
-            if (late) expired.push_back(c);
-            return late;
-        });
-        if (expired.empty()) continue;
-        ++tile.expiries;
-        // Measured against the farm's own pace only once it has one.
-        const bool measured = !latencies_.empty();
-        for (const Copy& copy : expired) {
-            ++counters_.tilesTimedOut;
-            spdlog::warn(
-                "farm: render {}: worker {}: tile {} attempt {}: no result within the "
-                "{:.1f} s default deadline; dealt again",
-                farm::ShortRenderId(renderId_), NameOf(copy.peer), index, copy.attempt, deadline);
-            Cancel(index, copy, "past the default deadline");
-            if (measured) Strike(copy.peer);
-        }
-        if (tile.copies.empty()) Redeal(index);
-    }
-}
-
-double TileBook::DefaultDeadlineSeconds(const Tile& tile) {
-    const double base = std::max(rules_.defaultDeadlineFloorSeconds,
-                                 rules_.defaultDeadlineMedianMultiple * MedianLatency());
-    return std::ldexp(base, std::min(tile.expiries, 30));
-}
-
-void TileBook::DealPending(const std::string& peer) {
-    const int index = PickTile(peer);
-    RAYFARM_CHECK(index >= 0);
-    pending_.erase(std::find(pending_.begin(), pending_.end(), index));
-    DealCopy(index, peer, false);
-}
-
-void TileBook::CancelAll(const std::string& why) {
-    for (int index = 0; index < tileCount(); ++index) {
-        Tile& tile = tiles_[size_t(index)];
-        const std::vector<Copy> copies = std::move(tile.copies);
-        tile.copies.clear();
-        for (const Copy& copy : copies) Cancel(index, copy, why);
-        tile.ownPending = false;  // its own render, if any, is stale (WantsOwnResult)
-    }
-    pending_.clear();
-    checks_.clear();
 }
 
 bool TileBook::Blocked(const std::string& peer) const {
@@ -413,87 +208,6 @@ const TileBook::Copy* TileBook::FindCopy(const Tile& tile, const std::string& pe
     return nullptr;
 }
 
-int TileBook::PickTile(const std::string& peer) const {
-    // The first pending tile that did not just fail on this worker: a failed tile is retried
-    // elsewhere whenever there is an elsewhere.
-    if (UsableWorkers() <= 1) return pending_.empty() ? -1 : pending_.front();
-    for (int index : pending_) {
-        if (tiles_[size_t(index)].lastFailedPeer != peer) return index;
-    }
-    return -1;
-}
-
-double TileBook::MedianLatency() {
-    if (!latencies_.empty() && latencies_.size() != medianOf_) {
-        std::vector<double> sorted = latencies_;
-        auto middle = sorted.begin() + std::ptrdiff_t(sorted.size() / 2);
-        std::nth_element(sorted.begin(), middle, sorted.end());
-        medianLatency_ = *middle;
-        medianOf_ = latencies_.size();
-    }
-    return medianLatency_;
-}
-
-double TileBook::BackupThresholdSeconds() {
-    return std::max(rules_.speculateAfterSeconds, rules_.speculateMedianMultiple * MedianLatency());
-}
-
-int TileBook::OldestStraggler(const std::string& peer, double threshold) const {
-    // The oldest lone copy is the likeliest to be stuck, and holds up the end the longest.
-    const auto now = now_();
-    int oldest = -1;
-    double oldestAge = threshold;
-    for (int index = 0; index < tileCount(); ++index) {
-        const Tile& t = tiles_[size_t(index)];
-        if (t.stage != Stage::kOut || t.copies.size() != 1 || t.copies[0].peer == peer) continue;
-        const double age = net::SecondsBetween(t.copies[0].dealt, now);
-        if (age >= oldestAge) {
-            oldest = index;
-            oldestAge = age;
-        }
-    }
-    return oldest;
-}
-
-int TileBook::BackupFor(const std::string& peer) {
-    if (!rules_.speculate) return -1;
-    return OldestStraggler(peer, BackupThresholdSeconds());
-}
-
-void TileBook::DealBackup(int index, const std::string& peer) {
-    const Copy& original = tiles_[size_t(index)].copies[0];
-    spdlog::info(
-        "farm: render {}: tile {} attempt {} out on worker {} for {:.1f} s (backup after "
-        "{:.1f} s): backup copy to worker {}",
-        farm::ShortRenderId(renderId_), index, original.attempt, NameOf(original.peer),
-        net::SecondsBetween(original.dealt, now_()), BackupThresholdSeconds(), NameOf(peer));
-    ++counters_.backupCopies;
-    DealCopy(index, peer, true);
-}
-
-void TileBook::DealCopy(int index, const std::string& peer, bool backup) {
-    Tile& tile = tiles_[size_t(index)];
-    WorkerBook& worker = *Find(peer);
-    if (tile.stage == Stage::kPending) tile.stage = Stage::kOut;
-    tile.attempts += 1;
-    tile.copies.push_back({peer, tile.attempts, now_(), backup});
-    credit_.Spend(peer);
-    worker.inFlight.push_back(index);
-    ++copiesOut_;
-    orders_.push_back({Order::Kind::kDeal, peer, farm::TileKey{renderId_, index, tile.attempts}});
-}
-
-void TileBook::Cancel(int index, const Copy& copy, const std::string& why) {
-    WorkerBook* holder = Find(copy.peer);
-    if (!holder) return;
-    TakeOff(*holder, index);
-    credit_.Owe(copy.peer, farm::TileKey{renderId_, index, copy.attempt});
-    spdlog::info("farm: render {}: worker {}: tile {} attempt {} cancelled: {}",
-                 farm::ShortRenderId(renderId_), holder->name, index, copy.attempt, why);
-    orders_.push_back(
-        {Order::Kind::kCancel, copy.peer, farm::TileKey{renderId_, index, copy.attempt}});
-}
-
 Status TileBook::RecordFailure(int index, const std::string& peer, const std::string& message,
                                bool observed) {
     Tile& tile = tiles_[size_t(index)];
@@ -533,46 +247,10 @@ void TileBook::Strike(const std::string& peer) {
     }
 }
 
-void TileBook::DealChecks() {
-    for (auto it = checks_.begin(); it != checks_.end();) {
-        const int index = *it;
-        const std::string claimant = tiles_[size_t(index)].claimedBy;
-        const std::string peer =
-            credit_.Richest([&](const std::string& p) { return p != claimant && Serves(p); });
-        if (!peer.empty()) {
-            DealCopy(index, peer, false);
-        } else if (!AnyUsableWorkerBut(claimant)) {
-            RenderHere(index);  // only the claimant is left: the coordinator checks it
-        } else {
-            ++it;  // another worker will have credit soon
-            continue;
-        }
-        it = checks_.erase(it);
-    }
-}
-
 bool TileBook::AnyUsableWorkerBut(const std::string& peer) const {
     return std::any_of(workers_.begin(), workers_.end(), [&](const auto& entry) {
         return entry.first != peer && !entry.second.blocked;
     });
-}
-
-void TileBook::Redeal(int index) {
-    Tile& tile = tiles_[size_t(index)];
-    if (tile.stage == Stage::kOut) {
-        Requeue(index);
-    } else if (tile.stage == Stage::kChecking && !tile.ownPending &&
-               std::find(checks_.begin(), checks_.end(), index) == checks_.end()) {
-        checks_.push_back(index);
-    }
-}
-
-void TileBook::Requeue(int index) {
-    Tile& tile = tiles_[size_t(index)];
-    tile.stage = Stage::kPending;
-    tile.copies.clear();
-    pending_.push_front(index);  // requeued tiles first: they hold up the end of the render
-    ++counters_.tilesRequeued;
 }
 
 std::string TileBook::NameOf(const std::string& peer) const {

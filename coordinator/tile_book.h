@@ -88,6 +88,9 @@ enum class Verdict {
 //
 // The board chooses which worker and which job come next (job_board.h); the book chooses
 // which of its tiles: PickTile(), a check (DealChecks) or a backup (BackupFor).
+//
+// One file per concern: tile_book.cpp (workers and their answers), tile_book_dealing.cpp,
+// tile_book_time.cpp (backups and deadlines), tile_book_verification.cpp (--verify).
 class TileBook {
 public:
     using Now = std::function<net::Clock::time_point()>;
