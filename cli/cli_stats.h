@@ -13,9 +13,9 @@
 namespace rayfarm::cli {
 
 // What a render reports when it ends: printed as a summary and written with --stats as JSON.
-// NOLINTNEXTLINE(bugprone-exception-escape): clang-tidy 14 flags every struct with a
-// nlohmann::json member (the library's noexcept moves hold throws it cannot rule out)
-struct RenderReport {
+// clang-tidy 14 flags every struct with a nlohmann::json member (the library's noexcept moves
+// hold throws it cannot rule out), hence the NOLINT.
+struct RenderReport {  // NOLINT(bugprone-exception-escape)
     std::string scene;
     std::string output;
     render::RenderSettings settings;
