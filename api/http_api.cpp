@@ -5,6 +5,7 @@
 #include <atomic>
 #include <charconv>
 #include <chrono>
+#include <cstdio>
 #include <optional>
 #include <string_view>
 #include <thread>
@@ -32,6 +33,7 @@ constexpr const char* kJsonType = "application/json";
 constexpr const char* kTokenCookie = "rayfarm_token";
 // How long an event stream waits for events before it looks at the server again: bounds Stop.
 constexpr std::chrono::milliseconds kStreamPoll{250};
+constexpr const char* kHealthPath = "/api/health";
 
 void ReplyJson(httplib::Response& res, int status, const Json& body) {
     res.status = status;
@@ -212,6 +214,7 @@ struct HttpApi::Impl {
     void PutBlob(const httplib::Request& req, httplib::Response& res,
                  const httplib::ContentReader& reader);
     void Events(const httplib::Request& req, httplib::Response& res);
+    void Health(httplib::Response& res);
     httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
 };
 
@@ -220,9 +223,12 @@ httplib::Server::HandlerResponse HttpApi::Impl::Admit(const httplib::Request& re
                                                       httplib::Response& res) {
     // The dashboard's files (web/) are the same for everyone and hold no data: served without
     // the token, so that the page loads and asks for it; all it shows comes from /api/.
-    const bool dashboardFile =
-        (req.method == "GET" || req.method == "HEAD") && web::DashboardAsset(req.path).has_value();
-    if (!options.token.empty() && !dashboardFile &&
+    const bool readOnly = req.method == "GET" || req.method == "HEAD";
+    const bool dashboardFile = readOnly && web::DashboardAsset(req.path).has_value();
+    // The health check too: Kubernetes' HTTP probes send only headers written into the pod's
+    // spec (never a Secret's), and its answer is "working or not, and why", nothing of a job.
+    const bool healthCheck = readOnly && req.path == kHealthPath;
+    if (!options.token.empty() && !dashboardFile && !healthCheck &&
         !SameSecret(PresentedToken(req), options.token)) {
         res.set_header("WWW-Authenticate", "Bearer");
         ReplyError(res, 401, "this service needs its token: Authorization: Bearer TOKEN");
@@ -513,6 +519,39 @@ void HttpApi::Impl::Events(const httplib::Request& req, httplib::Response& res) 
         [this](bool) { streamSlots.Give(); });
 }
 
+// 200 while the farm loop ticks and the store reads; else 503 and why. Anyone may ask (no
+// token), so the answer names no job, file or path: the store's own message goes to the log.
+void HttpApi::Impl::Health(httplib::Response& res) {
+    using Clock = service::FarmStatusBoard::Clock;
+    std::optional<double> sinceTick;
+    if (const std::optional<Clock::time_point> tick = status.LastTick()) {
+        sinceTick = std::chrono::duration<double>(Clock::now() - *tick).count();
+    }
+    const Json since = sinceTick ? Json(*sinceTick) : Json();
+    const auto unhealthy = [&](const std::string& why) {
+        ReplyJson(res, 503,
+                  {{"status", "unavailable"}, {"error", why}, {"secondsSinceTick", since}});
+    };
+    if (!sinceTick) return unhealthy("the farm loop has not started");
+    if (*sinceTick > options.loopStaleSeconds) {
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "the farm loop has not ticked for %.1f s (it ticks at least every 50 ms): "
+                      "it is stuck or stopped",
+                      *sinceTick);
+        return unhealthy(text);
+    }
+    // One row of the jobs table: the file answers, not only the connection.
+    service::JobQuery newest;
+    newest.limit = 1;
+    newest.order = service::JobOrder::kNewestFirst;
+    if (Expected<service::JobPage> page = store.ListJobs(newest); !page.ok()) {
+        spdlog::warn("api: health: the job store cannot be read: {}", page.status().message());
+        return unhealthy("the job store cannot be read (the service's log says why)");
+    }
+    ReplyJson(res, 200, {{"status", "ok"}, {"secondsSinceTick", since}});
+}
+
 void HttpApi::Impl::Routes() {
     server.set_pre_routing_handler(
         [this](const httplib::Request& req, httplib::Response& res) { return Admit(req, res); });
@@ -560,6 +599,10 @@ void HttpApi::Impl::Routes() {
     });
     server.Get("/api/events",
                [this](const httplib::Request& req, httplib::Response& res) { Events(req, res); });
+    server.Get(kHealthPath, [this](const httplib::Request&, httplib::Response& res) {
+        res.set_header("Cache-Control", "no-store");
+        Health(res);
+    });
     const auto dashboard = [](const httplib::Request& req, httplib::Response& res) {
         const std::optional<web::Asset> asset = web::DashboardAsset(req.path);
         if (!asset) return ReplyError(res, 404, "no such file: " + farm::PeerText(req.path));

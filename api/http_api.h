@@ -20,7 +20,8 @@ namespace rayfarm::api {
 // 404, refused moves 409; event streams and image assemblies are capped (503 when all are
 // taken), and no request can crash the service. Text from a request is cut (farm::PeerText)
 // before a log line carries it. State changes are POST/PUT only, so a link or an image on
-// another site cannot make one.
+// another site cannot make one. GET /api/health (for probes) needs no token and says nothing
+// of any job.
 struct HttpApiOptions {
     std::string host = "127.0.0.1";  // a non-loopback host needs a token
     int port = 8080;                 // 0: any free port (tests), read Port() after Start()
@@ -30,6 +31,11 @@ struct HttpApiOptions {
     int maxEventStreams = 8;     // Server-Sent Event readers at once (each holds a thread)
     int maxImageAssemblies = 2;  // previews and final images assembled at once (a frame each)
     int threads = 16;            // the server's threads, SSE readers included
+    // GET /api/health answers 503 once the farm loop has not ticked for this long. It ticks
+    // every turn, at least every 50 ms, unless it is stuck or gone; a turn that loads a large
+    // scene onto the board can take seconds, so this is long against those (and the probes'
+    // failure thresholds add their own patience).
+    double loopStaleSeconds = 10;
 };
 
 class HttpApi {

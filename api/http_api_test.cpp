@@ -6,6 +6,8 @@
 #include <chrono>
 #include <mutex>
 #include <thread>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "api/output_image.h"
@@ -479,6 +481,58 @@ TEST(HttpApiDashboard, ServesThePageWithoutTheTokenAndNothingElse) {
     httplib::Result jobs = server.Client()->Get("/api/jobs");
     ASSERT_TRUE(jobs);
     EXPECT_EQ(jobs->status, 401);
+}
+
+// The health check reads the loop's ticks on the board: the test ticks it as the loop would,
+// at the times it chooses. Asked without the token, and it says nothing of any job.
+TEST(HttpApiHealth, SaysOkOnlyWhileTheLoopTicksAndNeedsNoToken) {
+    HttpApiOptions options;
+    options.token = "s3cret-token";
+    options.loopStaleSeconds = 10;
+    TestServer server(options);
+    ASSERT_NE(server.Submit("a secret job name"), 0);
+    const auto ask = [&] {
+        httplib::Result r = server.Client()->Get("/api/health");
+        EXPECT_TRUE(r);
+        if (!r) return std::pair(0, Json());
+        EXPECT_EQ(r->get_header_value("Content-Type"), kJson);
+        EXPECT_EQ(r->body.find("secret"), std::string::npos) << r->body;
+        return std::pair(r->status, BodyJson(r));
+    };
+    // Before the loop's first tick: not ready.
+    auto [status, body] = ask();
+    EXPECT_EQ(status, 503);
+    EXPECT_EQ(body.value("status", ""), "unavailable");
+    EXPECT_NE(body.value("error", "").find("has not started"), std::string::npos) << body;
+    EXPECT_TRUE(body.at("secondsSinceTick").is_null());
+
+    using Clock = service::FarmStatusBoard::Clock;
+    server.board().Tick(Clock::now());
+    std::tie(status, body) = ask();
+    EXPECT_EQ(status, 200) << body;
+    EXPECT_EQ(body.value("status", ""), "ok");
+    EXPECT_GE(body.at("secondsSinceTick").get<double>(), 0.0);
+    EXPECT_LT(body.at("secondsSinceTick").get<double>(), options.loopStaleSeconds);
+    for (const auto& [key, value] : body.items()) {
+        EXPECT_TRUE(key == "status" || key == "secondsSinceTick") << "tells " << key;
+    }
+
+    // The loop's last tick a minute ago: stuck, or gone.
+    server.board().Tick(Clock::now() - std::chrono::seconds(60));
+    std::tie(status, body) = ask();
+    EXPECT_EQ(status, 503);
+    EXPECT_NE(body.value("error", "").find("has not ticked for 60"), std::string::npos) << body;
+    EXPECT_GE(body.at("secondsSinceTick").get<double>(), 60.0);
+
+    // It ticks again: ok again. The token still guards everything else.
+    server.board().Tick(Clock::now());
+    EXPECT_EQ(ask().first, 200);
+    httplib::Result jobs = server.Client()->Get("/api/jobs");
+    ASSERT_TRUE(jobs);
+    EXPECT_EQ(jobs->status, 401);
+    httplib::Result post = server.Client()->Post("/api/health", "", kJson);
+    ASSERT_TRUE(post);
+    EXPECT_EQ(post->status, 401);
 }
 
 TEST(HttpApiToken, ANonLoopbackHostIsRefusedWithoutOne) {

@@ -143,7 +143,13 @@ TEST(OpenApi, TheDocumentDescribesTheServer) {
     unstored["bundle"]["files"][0]["hash"] = service::BlobHash("not stored");
     const std::string bin = "application/octet-stream";
 
+    // The loop's tick, as the service's loop makes it, for the health check's 200 (the first
+    // case, well within its bound); the starved server's loop never ticked: its 503.
+    server.board().Tick(service::FarmStatusBoard::Clock::now());
+
     const std::vector<Case> cases = {
+        {&server, "get", "/api/health", "/api/health", ""},
+        {&starved, "get", "/api/health", "/api/health", "", "", 503},
         {&server, "post", "/api/blobs/missing", "/api/blobs/missing",
          Json{{"hashes", {freshHash}}}.dump()},
         {&server, "post", "/api/blobs/missing", "/api/blobs/missing", R"({"hashes":[1]})", "", 400},

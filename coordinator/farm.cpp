@@ -316,6 +316,8 @@ Status Coordinator::Loop() {
             return service_ ? Status::Ok() : Stopped(signal);
         }
         if (service_ && service_->stop && service_->stop->load()) return Status::Ok();
+        // The service's pulse: GET /api/health says the farm is stuck when this stops.
+        if (service_ && service_->status) service_->status->Tick(net::Clock::now());
         // Before reading: a revoked worker's last words are not heard.
         CheckRevocations(net::Clock::now());
         net::Incoming incoming;

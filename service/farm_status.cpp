@@ -58,4 +58,14 @@ void FarmStatusBoard::Close() {
     changed_.notify_all();
 }
 
+void FarmStatusBoard::Tick(Clock::time_point now) {
+    lastTick_.store(now.time_since_epoch().count(), std::memory_order_relaxed);
+}
+
+std::optional<FarmStatusBoard::Clock::time_point> FarmStatusBoard::LastTick() const {
+    const Clock::rep ticks = lastTick_.load(std::memory_order_relaxed);
+    if (ticks == kNeverTicked) return std::nullopt;
+    return Clock::time_point(Clock::duration(ticks));
+}
+
 }  // namespace rayfarm::service

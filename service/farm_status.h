@@ -1,9 +1,11 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -105,7 +107,20 @@ public:
     // Wakes every waiting reader for good: the service is stopping.
     void Close();
 
+    // The loop's pulse, for the health check (GET /api/health): the loop calls Tick at every
+    // turn, the HTTP threads read LastTick. An atomic, not the mutex: a turn costs the loop one
+    // relaxed atomic write, and neither side ever waits for the other.
+    using Clock = std::chrono::steady_clock;
+    void Tick(Clock::time_point now);
+    // When the loop last ticked; none before its first tick.
+    std::optional<Clock::time_point> LastTick() const;
+
 private:
+    static_assert(std::atomic<Clock::rep>::is_always_lock_free);
+    // Clock ticks since the clock's epoch; kNeverTicked before the first Tick.
+    static constexpr Clock::rep kNeverTicked = std::numeric_limits<Clock::rep>::min();
+    std::atomic<Clock::rep> lastTick_{kNeverTicked};
+
     const size_t keptEvents_;
     mutable std::mutex mutex_;
     mutable std::condition_variable changed_;

@@ -81,5 +81,19 @@ TEST(FarmStatusBoardTest, ClosingWakesEveryReaderForGood) {
     EXPECT_TRUE(board.EventsAfter(0, 10, milliseconds(10000)).closed);  // returns at once
 }
 
+TEST(FarmStatusBoardTest, KeepsTheLoopsLastTickFromAnyThread) {
+    FarmStatusBoard board;
+    EXPECT_FALSE(board.LastTick().has_value());  // the loop has not turned yet
+    const FarmStatusBoard::Clock::time_point at{std::chrono::hours(5)};
+    std::thread loop([&] { board.Tick(at); });
+    loop.join();
+    EXPECT_EQ(board.LastTick(), at);
+    board.Tick(at + milliseconds(50));
+    EXPECT_EQ(board.LastTick(), at + milliseconds(50));
+    // The clock's epoch is a time like any other, not "never".
+    board.Tick(FarmStatusBoard::Clock::time_point{});
+    EXPECT_EQ(board.LastTick(), FarmStatusBoard::Clock::time_point{});
+}
+
 }  // namespace
 }  // namespace rayfarm::service

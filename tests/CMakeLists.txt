@@ -114,10 +114,10 @@ rayfarm_add_test(service_crash_test SOURCES service/store_crash_test.cpp LIBS ra
 
 # The farm service over a real store with real workers (tests/service/farm_service_test.cpp):
 # jobs rendered to the single-process image, a stop and restart that renders nothing twice,
-# pause, cancel and a broken job kept apart from the others.
+# pause, cancel and a broken job kept apart from the others, the health check over the loop.
 rayfarm_add_test(farm_service_test SOURCES service/farm_service_test.cpp farm_test_util.cpp
                  LIBS rayfarm::coordinator rayfarm::service rayfarm::api rayfarm::render
-                 rayfarm::scene LABELS "service;farm")
+                 rayfarm::scene PkgConfig::HTTPLIB LABELS "service;farm")
 add_dependencies(farm_service_test rayfarm-worker)
 # rayfarm serve under kill -9 mid-job, restarted on its --state, through its HTTP API.
 add_test(NAME serve_survives_kill9

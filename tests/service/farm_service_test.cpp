@@ -6,14 +6,19 @@
 // apart from the other jobs.
 
 #include <gtest/gtest.h>
-
+#include <httplib.h>
 #include <signal.h>
 
 #include <atomic>
 #include <chrono>
 #include <set>
 #include <thread>
+#include <tuple>
+#include <utility>
 
+#include <nlohmann/json.hpp>
+
+#include "api/http_api.h"
 #include "api/job_image.h"
 #include "common/farm/convert.h"
 #include "common/render/filter.h"
@@ -282,6 +287,47 @@ TEST(FarmService, RestartsLocalWorkersThatDieAndTheJobEndsWithTheSameImage) {
     EXPECT_EQ(finishers.size(), 2u);
     for (int pid : finishers) EXPECT_EQ(killed.count(pid), 0u) << "pid " << pid;
     EXPECT_TRUE(SameBytes(ImageOf(*store, id, settings), LocalImage()));
+}
+
+// GET /api/health over the real loop: not ready before the loop runs, ok once it ticks, and
+// 503 naming the loop once it has stopped (its thread returned) while the HTTP side still
+// answers, as it would for a loop stuck in a call that never returns.
+TEST(FarmService, TheHealthCheckFollowsTheLoopsTicks) {
+    TempDir dir;
+    Expected<JobStore> store = JobStore::Open(dir.path() + "/state");
+    ASSERT_TRUE(store.ok());
+    service::FarmStatusBoard status;
+    api::HttpApiOptions http;
+    http.port = 0;
+    http.loopStaleSeconds = 2;  // 40 of the loop's polls
+    api::HttpApi server(*store, status, http, nullptr);
+    ASSERT_TRUE(server.Start().ok());
+    httplib::Client client("127.0.0.1", server.Port());
+    client.set_connection_timeout(5);
+    client.set_read_timeout(10);
+    const auto health = [&] {
+        httplib::Result r = client.Get("/api/health");
+        if (!r) return std::pair(0, std::string());
+        const nlohmann::json body = nlohmann::json::parse(r->body, nullptr, false);
+        return std::pair(r->status,
+                         body.is_object() ? body.value("error", std::string()) : "not JSON");
+    };
+    const auto [before, why] = health();
+    EXPECT_EQ(before, 503);
+    EXPECT_NE(why.find("not started"), std::string::npos) << why;
+
+    auto service = std::make_unique<RunningService>(*store, status);
+    ASSERT_TRUE(WaitFor([&] { return health().first == 200; }));
+    ASSERT_TRUE(service->Stop().ok());
+    int code = 0;
+    std::string stopped;
+    ASSERT_TRUE(WaitFor([&] {
+        std::tie(code, stopped) = health();
+        return code == 503;
+    }));
+    EXPECT_NE(stopped.find("has not ticked"), std::string::npos) << stopped;
+    service.reset();
+    server.Stop();
 }
 
 }  // namespace
