@@ -11,10 +11,13 @@ applied on its own with `kubectl apply -f FOLDER`):
   - every Service selects a pod template of the folder, on ports that pod declares,
   - every probe asks a declared port, and a worker's --connect names a Service and its port.
 Then the probes' HTTP path is asked of a real `rayfarm serve` that has a token: the path must
-answer 200 without the token (a probe carries none) while /api/jobs answers 401.
+answer 200 without the token (a probe carries none) while /api/jobs answers 401, and answer
+it with the health check's JSON ({"status": "ok", "secondsSinceTick": ...}: the farm loop
+ticks), not with a page the HTTP threads serve whatever the loop does.
 
 Usage: check-k8s-manifests.py RAYFARM RAYFARM_WORKER [DEPLOY_DIR]   (exit 1 on a problem)
 """
+import json
 import os
 import re
 import shlex
@@ -198,15 +201,30 @@ def check_folder(folder, documents, book, readme):
     return probe_paths
 
 
-def http_status(url, token=None):
+def http_get(url, token=None):
+    """(status, body bytes) of a GET."""
     request = urllib.request.Request(url)
     if token:
         request.add_header("Authorization", f"Bearer {token}")
     try:
         with urllib.request.urlopen(request, timeout=5) as answer:
-            return answer.status
+            return answer.status, answer.read()
     except urllib.error.HTTPError as e:
-        return e.code
+        return e.code, e.read()
+
+
+def http_status(url, token=None):
+    return http_get(url, token)[0]
+
+
+def is_health_answer(body):
+    """Whether `body` is GET /api/health's 200: the loop ticked, the store read."""
+    try:
+        health = json.loads(body)
+    except ValueError:
+        return False
+    return isinstance(health, dict) and health.get("status") == "ok" and \
+        isinstance(health.get("secondsSinceTick"), (int, float))
 
 
 def check_probe_paths(rayfarm, paths):
@@ -241,10 +259,18 @@ def check_probe_paths(rayfarm, paths):
             if http_status(base + "/api/jobs", token) != 200:
                 problem("rayfarm serve", "does not answer /api/jobs with its token")
             for path in sorted(paths):
-                status = http_status(base + path)
+                # The loop ticks within its first poll; a probe's first asks may come before.
+                deadline = time.time() + 10
+                status, body = http_get(base + path)
+                while status == 503 and time.time() < deadline:
+                    time.sleep(0.05)
+                    status, body = http_get(base + path)
                 if status != 200:
                     problem("probe", f"GET {path} without the token answers {status}, not 200: "
                                      "the pod would never be ready")
+                elif not is_health_answer(body):
+                    problem("probe", f"GET {path} is not the health check (GET /api/health): "
+                                     "it would pass while the farm loop is stuck")
         finally:
             serve.send_signal(signal.SIGTERM)
             try:
@@ -309,7 +335,7 @@ def main():
         sys.exit(1)
     print(f"check-k8s-manifests: {checked} objects in {len(folders)} folders; every flag, "
           f"mount, Service and probe checked (probe paths {sorted(probe_paths)} answer "
-          f"without the token)")
+          f"the health check without the token)")
 
 
 if __name__ == "__main__":

@@ -84,18 +84,21 @@ spec:
           ports:
             - {name: farm, containerPort: 5555}
             - {name: http, containerPort: 8080}
-          # The probes ask for the dashboard's page, which serve answers without the token
-          # (it holds no data; everything under /api/ and /metrics needs the token). serve
-          # opens its database before it answers HTTP, so an answer means the state is open.
+          # The probes ask GET /api/health, which serve answers without the token (a probe
+          # can send no Secret, and the answer names no job): 200 while its farm loop ticks
+          # (every turn, at least every 50 ms) and its database reads; 503 once the loop has
+          # not ticked for 10 s, stuck or stopped, although its HTTP threads still answer.
           startupProbe:
-            httpGet: {path: /, port: http}
+            httpGet: {path: /api/health, port: http}
             periodSeconds: 2
             failureThreshold: 60  # a large database may take a while to check and open
           readinessProbe:
-            httpGet: {path: /, port: http}
+            httpGet: {path: /api/health, port: http}
             periodSeconds: 5
+          # A minute stuck before a restart: loading a large scene onto the board holds the
+          # loop for a few seconds, and a restart would load it again.
           livenessProbe:
-            httpGet: {path: /, port: http}
+            httpGet: {path: /api/health, port: http}
             periodSeconds: 20
             timeoutSeconds: 5
             failureThreshold: 3
