@@ -15,6 +15,7 @@
 
 #include <time.h>
 
+#include "bench/pass_timing.h"
 #include "bench/ray_scenes.h"
 #include "common/render/bvh.h"
 #include "common/render/geometry.h"
@@ -51,26 +52,6 @@ struct Options {
     std::string embreeConfig = "threads=1";
 };
 
-// Runs work(begin, end) over [0, n) in chunks taken from a shared counter, on `threads`
-// threads (the calling one among them). Chunks are large enough that the counter costs
-// nothing next to the rays.
-template <typename Work>
-void ParallelFor(int threads, size_t n, const Work& work) {
-    constexpr size_t kChunk = 4096;
-    std::atomic<size_t> next{0};
-    const auto run = [&] {
-        for (;;) {
-            const size_t begin = next.fetch_add(kChunk);
-            if (begin >= n) return;
-            work(begin, std::min(n, begin + kChunk));
-        }
-    };
-    std::vector<std::thread> helpers;
-    for (int i = 1; i < threads; ++i) helpers.emplace_back(run);
-    run();
-    for (std::thread& t : helpers) t.join();
-}
-
 bool gSurface = false;  // --surface
 
 // The nearest-hit query without shading (Geometry::IntersectPrimitive), like rtcIntersect1;
@@ -97,12 +78,6 @@ void RayfarmIntersect(const render::Geometry& geometry, const Ray* rays, size_t 
 void RayfarmOccluded(const render::Geometry& geometry, const Ray* rays, size_t begin, size_t end,
                      uint8_t* occluded) {
     for (size_t i = begin; i < end; ++i) occluded[i] = geometry.Occluded(rays[i]) ? 1 : 0;
-}
-
-double Median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 double GeometricMean(const std::vector<double>& v) {
@@ -158,32 +133,6 @@ Checksum Sum(const std::vector<uint8_t>& occluded) {
 
 bool gWallClock = false;  // --wall
 
-double ThreadCpuSeconds() {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-// Seconds of one pass of `trace` over all rays, median of `reps` runs. On one thread this is
-// the thread's CPU time, which a busy machine (other processes on the same cores) disturbs far
-// less than the wall clock; on more threads, and with --wall, it is wall-clock time.
-template <typename Trace>
-double TimePass(int threads, size_t n, int reps, const Trace& trace) {
-    std::vector<double> seconds;
-    for (int r = 0; r < reps; ++r) {
-        if (threads == 1 && !gWallClock) {
-            const double start = ThreadCpuSeconds();
-            ParallelFor(threads, n, trace);
-            seconds.push_back(ThreadCpuSeconds() - start);
-        } else {
-            util::Stopwatch stopwatch;
-            ParallelFor(threads, n, trace);
-            seconds.push_back(stopwatch.Seconds());
-        }
-    }
-    return Median(seconds);
-}
-
 struct Summary {
     std::vector<double> ratios1;  // rayfarm / Embree throughput, 1 thread, per cell
     double worst1 = 1e30;
@@ -198,40 +147,41 @@ void PrintBuildHeader(bool embree) {
     std::printf("\n");
 }
 
-double ProcessCpuSeconds() {
-    timespec now{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
-    return double(now.tv_sec) + 1e-9 * double(now.tv_nsec);
-}
-
-void RunScene(const BenchScene& scene, const Options& options, Summary& summary) {
-    // Builds are timed like the rays: --reps of each, rayfarm's and Embree's in turn, medians.
-    // One build of each moved by up to 1.5x with what the process had allocated and freed
-    // before it (fresh pages fault, reused ones do not). The last ones trace the rays.
+// One scene as the kernels see it: rayfarm's geometry and, when built in, Embree's tracer.
+struct SceneUnderTest {
     render::Geometry geometry;
-    std::vector<double> buildSeconds, embreeBuildSeconds;
+    render::GeometryStats stats;  // of the last build, with the median build time
 #ifdef RAYFARM_BENCH_EMBREE
     std::unique_ptr<EmbreeTracer> embree;
 #endif
+};
+
+// Builds `scene` --reps times and prints the build table; the last build traces the rays.
+// Builds are timed like the rays: --reps of each, rayfarm's and Embree's in turn, medians.
+// One build of each moved by up to 1.5x with what the process had allocated and freed
+// before it (fresh pages fault, reused ones do not).
+void BuildScene(const BenchScene& scene, const Options& options, bool withEmbree,
+                SceneUnderTest& built) {
+    std::vector<double> buildSeconds, embreeBuildSeconds;
     for (int rep = 0; rep < options.reps; ++rep) {
-        geometry = render::Geometry();
-        scene.AddTo(geometry);
+        built.geometry = render::Geometry();
+        scene.AddTo(built.geometry);
         // CPU time like Embree's (see EmbreeTracer); Stats() has the wall-clock time.
         const double start = ProcessCpuSeconds();
-        geometry.Build();
+        built.geometry.Build();
         buildSeconds.push_back(ProcessCpuSeconds() - start);
 #ifdef RAYFARM_BENCH_EMBREE
         if (options.embree) {
-            embree.reset();
-            embree = std::make_unique<EmbreeTracer>(scene, options.embreeConfig);
-            embreeBuildSeconds.push_back(embree->BuildSeconds());
+            built.embree.reset();
+            built.embree = std::make_unique<EmbreeTracer>(scene, options.embreeConfig);
+            embreeBuildSeconds.push_back(built.embree->BuildSeconds());
         }
 #endif
     }
-    render::GeometryStats stats = geometry.Stats();
-    stats.buildSeconds = Median(buildSeconds);
+    built.stats = built.geometry.Stats();
+    built.stats.buildSeconds = Median(buildSeconds);
+    const render::GeometryStats& stats = built.stats;
     const size_t primitives = scene.Primitives();
-    const bool withEmbree = options.embree && RAYFARM_HAVE_EMBREE;
 
     std::printf("\n### %s\n", scene.name.c_str());
     PrintBuildHeader(withEmbree);
@@ -239,21 +189,19 @@ void RunScene(const BenchScene& scene, const Options& options, Summary& summary)
                 1e3 * stats.buildSeconds, double(stats.bvhBytes) / double(primitives),
                 stats.bvhNodes);
 #ifdef RAYFARM_BENCH_EMBREE
-    if (embree) {
+    if (built.embree) {
         const double embreeSeconds = Median(embreeBuildSeconds);
         std::printf(" %.1f | %.1f | %.2f | %.2f |", 1e3 * embreeSeconds,
-                    double(embree->BvhBytes()) / double(primitives),
+                    double(built.embree->BvhBytes()) / double(primitives),
                     stats.buildSeconds / embreeSeconds,
-                    double(stats.bvhBytes) / double(embree->BvhBytes()));
+                    double(stats.bvhBytes) / double(built.embree->BvhBytes()));
     }
 #endif
     std::printf("\n\n");
     std::fflush(stdout);
+}
 
-    util::Stopwatch rayStopwatch;
-    const RaySets sets = MakeRaySets(scene, geometry, options.rays);
-    std::fprintf(stderr, "%s: rays made in %.1f s\n", scene.name.c_str(), rayStopwatch.Seconds());
-
+void PrintRayHeader(const Options& options, bool withEmbree) {
     std::printf("| scene | rays | query | count | hits | prim sum |");
     for (const int t : options.threads) std::printf(" rayfarm %dT Mrays/s |", t);
     if (withEmbree) {
@@ -265,6 +213,95 @@ void RunScene(const BenchScene& scene, const Options& options, Summary& summary)
     for (size_t i = 0; i < options.threads.size() * (withEmbree ? 3 : 1); ++i) std::printf("---:|");
     if (withEmbree) std::printf("---:|");
     std::printf("\n");
+}
+
+// One cell of the ray table: a ray set, nearest or any hit, on every thread count.
+struct Cell {
+    Checksum checksum;
+    std::vector<double> rayfarmSeconds, embreeSeconds;  // by thread count
+    size_t mismatches = 0;                              // rayfarm against Embree
+};
+
+Cell MeasureCell(const SceneUnderTest& built, const Options& options, const std::vector<Ray>& rays,
+                 bool anyHit) {
+    const size_t n = rays.size();
+    std::vector<RayResult> nearest(anyHit ? 0 : n);
+    std::vector<uint8_t> occluded(anyHit ? n : 0);
+    const auto rayfarmPass = [&](size_t b, size_t e) {
+        if (anyHit) {
+            RayfarmOccluded(built.geometry, rays.data(), b, e, occluded.data());
+        } else {
+            RayfarmIntersect(built.geometry, rays.data(), b, e, nearest.data());
+        }
+    };
+    ParallelFor(2, n, rayfarmPass);
+    Cell cell;
+    cell.checksum = anyHit ? Sum(occluded) : Sum(nearest);
+#ifdef RAYFARM_BENCH_EMBREE
+    std::vector<RayResult> embreeNearest(anyHit ? 0 : n);
+    std::vector<uint8_t> embreeOccluded(anyHit ? n : 0);
+    const auto embreePass = [&](size_t b, size_t e) {
+        if (anyHit) {
+            built.embree->Occluded(rays.data(), b, e, embreeOccluded.data());
+        } else {
+            built.embree->Intersect(rays.data(), b, e, embreeNearest.data());
+        }
+    };
+    if (built.embree) {
+        ParallelFor(2, n, embreePass);
+        cell.mismatches =
+            anyHit ? Mismatches(occluded, embreeOccluded) : Mismatches(nearest, embreeNearest);
+    }
+#endif
+    for (const int threads : options.threads) {
+        // Alternate the two kernels rep by rep, so that a slow phase of the machine hits both
+        // alike.
+        std::vector<double> ours, theirs;
+        for (int r = 0; r < options.reps; ++r) {
+            ours.push_back(TimePass(threads, n, 1, gWallClock, rayfarmPass));
+#ifdef RAYFARM_BENCH_EMBREE
+            if (built.embree) theirs.push_back(TimePass(threads, n, 1, gWallClock, embreePass));
+#endif
+        }
+        cell.rayfarmSeconds.push_back(Median(ours));
+        if (!theirs.empty()) cell.embreeSeconds.push_back(Median(theirs));
+    }
+    return cell;
+}
+
+// Prints the cell's row; the 1-thread ratios to Embree go into `summary`.
+void PrintCell(const std::string& cellName, const Options& options, size_t n, const Cell& cell,
+               bool withEmbree, Summary& summary) {
+    for (const double s : cell.rayfarmSeconds) std::printf(" %.2f |", 1e-6 * double(n) / s);
+    if (withEmbree) {
+        for (const double s : cell.embreeSeconds) std::printf(" %.2f |", 1e-6 * double(n) / s);
+        for (size_t t = 0; t < cell.embreeSeconds.size(); ++t) {
+            const double ratio = cell.embreeSeconds[t] / cell.rayfarmSeconds[t];
+            std::printf(" %.2f |", ratio);
+            if (options.threads[t] == 1) {
+                summary.ratios1.push_back(ratio);
+                if (ratio < summary.worst1) {
+                    summary.worst1 = ratio;
+                    summary.worstCell = cellName;
+                }
+            }
+        }
+        std::printf(" %zu (%.4f%%) |", cell.mismatches,
+                    n ? 100.0 * double(cell.mismatches) / double(n) : 0.0);
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+}
+
+void RunScene(const BenchScene& scene, const Options& options, Summary& summary) {
+    const bool withEmbree = options.embree && RAYFARM_HAVE_EMBREE;
+    SceneUnderTest built;
+    BuildScene(scene, options, withEmbree, built);
+
+    util::Stopwatch rayStopwatch;
+    const RaySets sets = MakeRaySets(scene, built.geometry, options.rays);
+    std::fprintf(stderr, "%s: rays made in %.1f s\n", scene.name.c_str(), rayStopwatch.Seconds());
+    PrintRayHeader(options, withEmbree);
 
     const std::pair<const char*, const std::vector<Ray>*> raySets[] = {
         {"primary", &sets.primary}, {"diffuse", &sets.diffuse}, {"shadow", &sets.shadow}};
@@ -273,74 +310,13 @@ void RunScene(const BenchScene& scene, const Options& options, Summary& summary)
             continue;
         }
         const std::vector<Ray>& rays = *raysPtr;
-        const size_t n = rays.size();
         for (const bool anyHit : {false, true}) {
-            std::vector<RayResult> nearest(anyHit ? 0 : n);
-            std::vector<uint8_t> occluded(anyHit ? n : 0);
-            const auto rayfarmPass = [&](size_t b, size_t e) {
-                if (anyHit) {
-                    RayfarmOccluded(geometry, rays.data(), b, e, occluded.data());
-                } else {
-                    RayfarmIntersect(geometry, rays.data(), b, e, nearest.data());
-                }
-            };
-            ParallelFor(2, n, rayfarmPass);
-            const Checksum checksum = anyHit ? Sum(occluded) : Sum(nearest);
-            std::vector<double> rayfarmSeconds, embreeSeconds;
-            size_t mismatches = 0;
-#ifdef RAYFARM_BENCH_EMBREE
-            std::vector<RayResult> embreeNearest(anyHit ? 0 : n);
-            std::vector<uint8_t> embreeOccluded(anyHit ? n : 0);
-            const auto embreePass = [&](size_t b, size_t e) {
-                if (anyHit) {
-                    embree->Occluded(rays.data(), b, e, embreeOccluded.data());
-                } else {
-                    embree->Intersect(rays.data(), b, e, embreeNearest.data());
-                }
-            };
-            if (embree) {
-                ParallelFor(2, n, embreePass);
-                mismatches = anyHit ? Mismatches(occluded, embreeOccluded)
-                                    : Mismatches(nearest, embreeNearest);
-            }
-#endif
-            for (const int threads : options.threads) {
-                // Alternate the two kernels rep by rep, so that a slow phase of the machine
-                // hits both alike.
-                std::vector<double> ours, theirs;
-                for (int r = 0; r < options.reps; ++r) {
-                    ours.push_back(TimePass(threads, n, 1, rayfarmPass));
-#ifdef RAYFARM_BENCH_EMBREE
-                    if (embree) theirs.push_back(TimePass(threads, n, 1, embreePass));
-#endif
-                }
-                rayfarmSeconds.push_back(Median(ours));
-                if (!theirs.empty()) embreeSeconds.push_back(Median(theirs));
-            }
-
+            const Cell cell = MeasureCell(built, options, rays, anyHit);
             std::printf("| %s | %s | %s | %zu | %zu | %llu |", scene.name.c_str(), setName,
-                        anyHit ? "any" : "closest", n, checksum.hits,
-                        static_cast<unsigned long long>(checksum.primitiveSum));
-            for (const double s : rayfarmSeconds) std::printf(" %.2f |", 1e-6 * double(n) / s);
-            if (withEmbree) {
-                for (const double s : embreeSeconds) std::printf(" %.2f |", 1e-6 * double(n) / s);
-                for (size_t t = 0; t < embreeSeconds.size(); ++t) {
-                    const double ratio = embreeSeconds[t] / rayfarmSeconds[t];
-                    std::printf(" %.2f |", ratio);
-                    if (options.threads[t] == 1) {
-                        summary.ratios1.push_back(ratio);
-                        if (ratio < summary.worst1) {
-                            summary.worst1 = ratio;
-                            summary.worstCell =
-                                scene.name + " " + setName + (anyHit ? " any" : " closest");
-                        }
-                    }
-                }
-                std::printf(" %zu (%.4f%%) |", mismatches,
-                            n ? 100.0 * double(mismatches) / double(n) : 0.0);
-            }
-            std::printf("\n");
-            std::fflush(stdout);
+                        anyHit ? "any" : "closest", rays.size(), cell.checksum.hits,
+                        static_cast<unsigned long long>(cell.checksum.primitiveSum));
+            PrintCell(scene.name + " " + setName + (anyHit ? " any" : " closest"), options,
+                      rays.size(), cell, withEmbree, summary);
         }
     }
 }
@@ -362,7 +338,7 @@ void RunScaling(const Options& options) {
         const auto pass = [&](size_t b, size_t e) {
             RayfarmIntersect(geometry, sets.primary.data(), b, e, results.data());
         };
-        const double s = TimePass(1, sets.primary.size(), options.reps, pass);
+        const double s = TimePass(1, sets.primary.size(), options.reps, gWallClock, pass);
         std::printf("| %zu | %.1f | %.1f | %zu |\n", scene.Primitives(),
                     1e3 * geometry.Stats().buildSeconds, 1e9 * s / double(sets.primary.size()),
                     Sum(results).hits);
@@ -386,16 +362,14 @@ void RunScaling(const Options& options) {
         const auto pass = [&](size_t b, size_t e) {
             RayfarmIntersect(geometry, sets.primary.data(), b, e, results.data());
         };
-        const double s = TimePass(1, sets.primary.size(), options.reps, pass);
+        const double s = TimePass(1, sets.primary.size(), options.reps, gWallClock, pass);
         std::printf("| %dx%d | %d | %zu | %.1f | %.1f |\n", size, size, side * side,
                     sets.primary.size(), 1e3 * s, 1e9 * s / double(sets.primary.size()));
         std::fflush(stdout);
     }
 }
 
-int Run(int argc, char** argv) {
-    Options options;
-    CLI::App app{"rayfarm ray-kernel benchmark (bench/NOTES.md)"};
+void AddOptions(CLI::App& app, Options& options) {
     app.add_option("--reps", options.reps, "timed passes per cell; the median is printed");
     app.add_option("--width", options.rays.width);
     app.add_option("--height", options.rays.height);
@@ -413,8 +387,9 @@ int Run(int argc, char** argv) {
     app.add_flag("--surface", gSurface,
                  "nearest hit with the full SurfaceHit (position, normals, uv)");
     app.add_flag("--wall", gWallClock, "time 1-thread passes by the wall clock, not CPU time");
-    CLI11_PARSE(app, argc, argv);
+}
 
+void PrintPreamble(const Options& options) {
     std::printf("# rayfarm-bench-rays: %dx%d pixels, %dx%d jittered samples, %d reps (median)\n",
                 options.rays.width, options.rays.height, options.rays.samplesPerSide,
                 options.rays.samplesPerSide, options.reps);
@@ -427,29 +402,35 @@ int Run(int argc, char** argv) {
     } else {
         std::printf("Embree: not used (build with -DRAYFARM_BENCH_EMBREE=ON)\n");
     }
+}
+
+// The scene --scene names; an error for a bunny that cannot be read or an unknown name.
+Expected<BenchScene> MakeScene(const std::string& name, const Options& options) {
+    if (name == "bunny") return LoadBunny(options.bunnyPath);
+    if (name == "icosphere") return DisplacedIcosphere(options.icosphereLevels);
+    if (name == "spheres") return RandomSpheres(options.sphereCount);
+    return Status::Error("unknown scene " + name);
+}
+
+int Run(int argc, char** argv) {
+    Options options;
+    CLI::App app{"rayfarm ray-kernel benchmark (bench/NOTES.md)"};
+    AddOptions(app, options);
+    CLI11_PARSE(app, argc, argv);
+
+    PrintPreamble(options);
     if (options.scaling) {
         RunScaling(options);
         return 0;
     }
     Summary summary;
     for (const std::string& name : options.scenes) {
-        BenchScene scene;
-        if (name == "bunny") {
-            Expected<BenchScene> bunny = LoadBunny(options.bunnyPath);
-            if (!bunny) {
-                std::fprintf(stderr, "%s\n", bunny.status().message().c_str());
-                return 1;
-            }
-            scene = std::move(*bunny);
-        } else if (name == "icosphere") {
-            scene = DisplacedIcosphere(options.icosphereLevels);
-        } else if (name == "spheres") {
-            scene = RandomSpheres(options.sphereCount);
-        } else {
-            std::fprintf(stderr, "unknown scene %s\n", name.c_str());
+        Expected<BenchScene> scene = MakeScene(name, options);
+        if (!scene) {
+            std::fprintf(stderr, "%s\n", scene.status().message().c_str());
             return 1;
         }
-        RunScene(scene, options, summary);
+        RunScene(*scene, options, summary);
     }
     if (!summary.ratios1.empty()) {
         std::printf(
