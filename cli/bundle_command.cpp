@@ -5,13 +5,15 @@
 
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "cli/scene_flags.h"
 #include "common/farm/bundle_file.h"
 
 namespace rayfarm::cli {
 namespace {
 
 struct BundleFlags {
-    std::string scene, output, format;
+    SceneFlags scene;
+    std::string output;
 };
 
 int RunBundle(const BundleFlags& flags) {
@@ -21,13 +23,11 @@ int RunBundle(const BundleFlags& flags) {
                      flags.output.c_str(), farm::kBundleFileExtension);
         return kExitUsage;
     }
-    if (farm::IsBundleFile(flags.scene)) {
-        std::fprintf(stderr, "rayfarm: error: %s is a bundle already\n", flags.scene.c_str());
+    if (farm::IsBundleFile(flags.scene.path)) {
+        std::fprintf(stderr, "rayfarm: error: %s is a bundle already\n", flags.scene.path.c_str());
         return kExitUsage;
     }
-    scene::SceneFormat format = scene::FormatFromPath(flags.scene);
-    if (!flags.format.empty()) format = *scene::ParseFormatName(flags.format);
-    Expected<farm::SceneBundle> read = farm::BundleFromDisk(flags.scene, format);
+    Expected<farm::SceneBundle> read = farm::BundleFromDisk(flags.scene.path, flags.scene.Format());
     if (!read) {
         std::fprintf(stderr, "%s\n", read.status().message().c_str());
         return kExitInput;
@@ -65,12 +65,8 @@ void RegisterBundleCommand(CLI::App& app, int& exitCode) {
         "Pack a scene and every file it reads (includes, meshes, textures) into one scene "
         "bundle, named relative to the scene's folder; rayfarm render renders it as it would "
         "the scene, on one machine or a farm. One file to copy to a cluster or a container");
-    cmd->add_option("scene", flags->scene, "scene file (.sdl or .nff)")
-        ->required()
-        ->check(CLI::ExistingFile);
+    AddSceneFlags(*cmd, flags->scene, "scene file (.sdl or .nff)");
     cmd->add_option("-o,--output", flags->output, "the bundle to write (FILE.rfb)")->required();
-    cmd->add_option("--format", flags->format, "scene format: sdl or nff (default: by extension)")
-        ->check(CLI::IsMember({"sdl", "nff"}));
     cmd->callback([flags, &exitCode] { exitCode = RunBundle(*flags); });
 }
 

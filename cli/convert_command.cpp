@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "cli/scene_flags.h"
 #include "common/scene/load_scene.h"
 #include "common/scene/sdl_writer.h"
 
@@ -15,7 +16,8 @@ namespace rayfarm::cli {
 namespace {
 
 struct ConvertFlags {
-    std::string input, output, format;
+    SceneFlags input;
+    std::string output;
 };
 
 namespace fs = std::filesystem;
@@ -45,10 +47,8 @@ std::string WriteFailure(const std::string& output, int error) {
 }
 
 int RunConvert(const ConvertFlags& flags) {
-    scene::SceneFormat format = scene::FormatFromPath(flags.input);
-    if (!flags.format.empty()) format = *scene::ParseFormatName(flags.format);
     scene::DiskFileSource files;
-    Expected<scene::Scene> loaded = scene::LoadScene(flags.input, format, files);
+    Expected<scene::Scene> loaded = scene::LoadScene(flags.input.path, flags.input.Format(), files);
     if (!loaded) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return kExitInput;
@@ -83,12 +83,8 @@ int RunConvert(const ConvertFlags& flags) {
 void RegisterConvertCommand(CLI::App& app, int& exitCode) {
     auto flags = std::make_shared<ConvertFlags>();
     CLI::App* cmd = app.add_subcommand("convert", "Convert a scene (e.g. NFF) to editable SDL");
-    cmd->add_option("input", flags->input, "scene file (.nff or .sdl)")
-        ->required()
-        ->check(CLI::ExistingFile);
+    AddSceneFlags(*cmd, flags->input, "scene file (.nff or .sdl)");
     cmd->add_option("-o,--output", flags->output, "SDL file to write")->required();
-    cmd->add_option("--format", flags->format, "input format: sdl or nff (default: by extension)")
-        ->check(CLI::IsMember({"sdl", "nff"}));
     cmd->callback([flags, &exitCode] { exitCode = RunConvert(*flags); });
 }
 

@@ -12,10 +12,12 @@
 #include "cli/cli_progress.h"
 #include "cli/cli_stats.h"
 #include "cli/commands.h"
+#include "cli/curve_key_flags.h"
 #include "cli/exit_codes.h"
 #include "cli/listen_endpoint.h"
 #include "cli/memory_estimate.h"
 #include "cli/render_setting_flags.h"
+#include "cli/scene_flags.h"
 #include "cli/scene_input.h"
 #include "common/image/image.h"
 #include "common/render/local_renderer.h"
@@ -31,20 +33,17 @@ namespace rayfarm::cli {
 namespace {
 
 struct RenderFlags {
-    std::string scene;
+    SceneFlags scene;
     std::string output;
     RenderSettingFlags settings;
     int threads = 0;
     std::string stats;
-    std::string format;
     std::string transfer = "srgb";
     bool quiet = false;
     // The farm.
     std::optional<int> workers;
     std::string listen;
-    std::string key;
-    std::string authorizedWorkers;
-    bool insecure = false;
+    CurveKeyFlags curve;
     int workerThreads = 1;
     double workerTimeout = 30;
     double tileTimeout = 0;
@@ -146,7 +145,7 @@ nlohmann::json VerifyJson(const coordinator::FarmOutput& out) {
 int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
                const util::Stopwatch& setupClock, render::RenderSettings& settings,
                image::Image& image, RenderReport& report) {
-    Expected<scene::LoadedWorld> loaded = LoadRenderWorld(flags.scene, format);
+    Expected<scene::LoadedWorld> loaded = LoadRenderWorld(flags.scene.path, format);
     if (!loaded) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return kExitInput;
@@ -158,7 +157,7 @@ int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
     const int threads =
         flags.threads > 0 ? flags.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     if (const int refused = CheckItFits(flags, settings, threads); refused != 0) return refused;
-    WarnIfUnlit(flags.scene, report.geometry->primitives + report.geometry->planes,
+    WarnIfUnlit(flags.scene.path, report.geometry->primitives + report.geometry->planes,
                 loaded->world.lights.size());
     ProgressReporter progress(!flags.quiet);
     render::RenderOutput out =
@@ -178,7 +177,7 @@ int RenderHere(const RenderFlags& flags, scene::SceneFormat format,
 int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
                     const util::Stopwatch& setupClock, const std::string& journalPath,
                     render::RenderSettings& settings, image::Image& image, RenderReport& report) {
-    Expected<farm::FarmScene> read = ReadRenderFarmScene(flags.scene, format);
+    Expected<farm::FarmScene> read = ReadRenderFarmScene(flags.scene.path, format);
     if (!read) {
         std::fprintf(stderr, "%s\n", read.status().message().c_str());
         return kExitInput;
@@ -192,14 +191,13 @@ int RenderOnTheFarm(const RenderFlags& flags, scene::SceneFormat format,
     if (const int refused = CheckItFits(flags, settings, localThreads); refused != 0) {
         return refused;
     }
-    WarnIfUnlit(flags.scene, read->counts.bounded() + read->counts.planes, read->counts.lights);
+    WarnIfUnlit(flags.scene.path, read->counts.bounded() + read->counts.planes,
+                read->counts.lights);
     coordinator::FarmOptions options;
     options.localWorkers = flags.workers.value_or(0);
     options.threadsPerWorker = flags.workerThreads;
     options.listen = flags.listen;
-    options.keyFile = flags.key;
-    options.authorizedWorkersDir = flags.authorizedWorkers;
-    options.insecure = flags.insecure;
+    flags.curve.ApplyTo(options);
     options.workerTimeoutSeconds = flags.workerTimeout;
     options.previewPath = flags.preview;
     options.tileTimeoutSeconds = flags.tileTimeout;
@@ -259,7 +257,7 @@ Status WriteOutput(const RenderFlags& flags, const render::RenderSettings& setti
     return image::WriteImage(
         flags.output, image,
         api::RenderOutputOptions(
-            flags.scene, settings,
+            flags.scene.path, settings,
             flags.transfer == "linear" ? image::Transfer::kLinear : image::Transfer::kSrgb));
 }
 
@@ -277,13 +275,12 @@ int RunRender(const RenderFlags& flags) {
     util::Stopwatch setupClock;
     const bool onFarm = flags.workers.has_value() || !flags.listen.empty();
     if (Status s = CheckFlags(flags, onFarm); !s.ok()) return Fail(s, kExitUsage);
-    scene::SceneFormat format = scene::FormatFromPath(flags.scene);
-    if (!flags.format.empty()) format = *scene::ParseFormatName(flags.format);
+    const scene::SceneFormat format = flags.scene.Format();
 
     render::RenderSettings settings;
     image::Image image;
     RenderReport report;
-    report.scene = flags.scene;
+    report.scene = flags.scene.path;
     report.output = flags.output;
     const std::string journalPath =
         flags.journal.empty() ? coordinator::DefaultJournalPath(flags.output) : flags.journal;
@@ -305,10 +302,8 @@ int RunRender(const RenderFlags& flags) {
 
 // What to render, how, and what to write: the flags of every render.
 void AddRenderFlags(CLI::App* cmd, RenderFlags* flags) {
-    cmd->add_option("scene", flags->scene,
-                    "scene file (.sdl or .nff), or a scene bundle (.rfb: rayfarm bundle)")
-        ->required()
-        ->check(CLI::ExistingFile);
+    AddSceneFlags(*cmd, flags->scene,
+                  "scene file (.sdl or .nff), or a scene bundle (.rfb: rayfarm bundle)");
     cmd->add_option("-o,--output", flags->output,
                     "output image; format by extension: .png .jpg .tif .exr .hdr")
         ->required();
@@ -320,8 +315,6 @@ void AddRenderFlags(CLI::App* cmd, RenderFlags* flags) {
                     "8/16-bit outputs: srgb (display-ready) or linear; float outputs stay linear")
         ->capture_default_str()
         ->check(CLI::IsMember({"srgb", "linear"}));
-    cmd->add_option("--format", flags->format, "scene format: sdl or nff (default: by extension)")
-        ->check(CLI::IsMember({"sdl", "nff"}));
     cmd->add_option("--stats", flags->stats, "write the closing summary as JSON to this file");
     cmd->add_flag("-q,--quiet", flags->quiet, "no progress and no summary");
 }
@@ -336,15 +329,7 @@ void AddFarmFlags(CLI::App* cmd, RenderFlags* flags) {
         ->check(CLI::Range(1, 1024));
     cmd->add_option("--listen", flags->listen,
                     "also accept remote workers on this endpoint, e.g. tcp://*:5555");
-    cmd->add_option("--key", flags->key,
-                    "farm renders: the coordinator's CURVE secret key (rayfarm keygen -o "
-                    "coordinator); encrypts and authenticates every worker connection");
-    cmd->add_option("--authorized-workers", flags->authorizedWorkers,
-                    "farm renders with --key: a directory of the admitted workers' NAME.pub files, "
-                    "read again at every connection, every 2 s and on SIGHUP for those connected");
-    cmd->add_flag("--insecure", flags->insecure,
-                  "farm renders: allow --listen on a network endpoint without --key (anyone who "
-                  "reaches it gets the scene and can send tiles)");
+    AddCurveKeyFlags(*cmd, flags->curve, "farm renders: ");
     cmd->add_option("--worker-timeout", flags->workerTimeout,
                     "fail if no worker is connected for this many seconds")
         ->capture_default_str()

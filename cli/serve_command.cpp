@@ -7,6 +7,7 @@
 
 #include "api/http_api.h"
 #include "cli/commands.h"
+#include "cli/curve_key_flags.h"
 #include "cli/exit_codes.h"
 #include "cli/listen_endpoint.h"
 #include "common/util/log.h"
@@ -20,9 +21,7 @@ namespace {
 struct ServeFlags {
     std::string state;
     std::string listen;
-    std::string key;
-    std::string authorizedWorkers;
-    bool insecure = false;
+    CurveKeyFlags curve;
     int workers = 0;
     int workerThreads = 1;
     int maxActiveJobs = coordinator::ServeOptions{}.maxActiveJobs;
@@ -97,9 +96,7 @@ int RunServe(const ServeFlags& flags) {
     options.localWorkers = flags.workers;
     options.threadsPerWorker = flags.workerThreads;
     options.listen = flags.listen;
-    options.keyFile = flags.key;
-    options.authorizedWorkersDir = flags.authorizedWorkers;
-    options.insecure = flags.insecure;
+    flags.curve.ApplyTo(options);
     options.progressBar = false;
     if (flags.testWorkerDelayMs > 0) {
         options.localWorkerArgs.push_back("--test-tile-delay-ms=" +
@@ -130,13 +127,7 @@ void RegisterServeCommand(CLI::App& app, int& exitCode) {
         ->required();
     cmd->add_option("--listen", flags->listen,
                     "accept remote workers on this endpoint, e.g. tcp://*:5555");
-    cmd->add_option("--key", flags->key,
-                    "the coordinator's CURVE secret key (rayfarm keygen -o coordinator)");
-    cmd->add_option("--authorized-workers", flags->authorizedWorkers,
-                    "with --key: a directory of the admitted workers' NAME.pub files");
-    cmd->add_flag("--insecure", flags->insecure,
-                  "allow --listen on a network endpoint without --key (anyone who reaches it "
-                  "gets every job's scene and can send tiles)");
+    AddCurveKeyFlags(*cmd, flags->curve, "");
     cmd->add_option("--workers", flags->workers, "also run this many local rayfarm-workers")
         ->check(CLI::Range(0, 256));
     cmd->add_option("--worker-threads", flags->workerThreads, "threads per local worker")

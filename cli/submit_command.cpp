@@ -9,6 +9,7 @@
 #include "cli/exit_codes.h"
 #include "cli/job_wait.h"
 #include "cli/render_setting_flags.h"
+#include "cli/scene_flags.h"
 #include "cli/scene_input.h"
 #include "cli/service_client.h"
 #include "cli/submission_request.h"
@@ -18,10 +19,9 @@ namespace rayfarm::cli {
 namespace {
 
 struct SubmitFlags {
-    std::string scene;
+    SceneFlags scene;
     std::string output;  // when given, wait for the job and write its image here
     RenderSettingFlags settings;
-    std::string format;
     std::string transfer = "srgb";
     std::string name;
     std::string owner;
@@ -61,10 +61,8 @@ int RunSubmit(const SubmitFlags& flags) {
         if (Status s = CheckImageOutput(flags.output); !s.ok())
             return Fail(s.message(), kExitUsage);
     }
-    scene::SceneFormat format = scene::FormatFromPath(flags.scene);
-    if (!flags.format.empty()) format = *scene::ParseFormatName(flags.format);
     // The scene read and its settings resolved exactly as `rayfarm render` does.
-    Expected<farm::FarmScene> scene = ReadRenderFarmScene(flags.scene, format);
+    Expected<farm::FarmScene> scene = ReadRenderFarmScene(flags.scene.path, flags.scene.Format());
     if (!scene.ok()) return Fail(scene.status().message(), kExitInput);
     const render::RenderSettings settings = MergeSettings(flags.settings, scene->image);
     if (Status s = CheckMergedSettings(settings); !s.ok()) return Fail(s.message(), kExitUsage);
@@ -108,15 +106,11 @@ void RegisterSubmitCommand(CLI::App& app, int& exitCode) {
         "submit",
         "Submit a scene to a rayfarm service as a job (prints its id); with -o, wait "
         "for it and write its image");
-    cmd->add_option("scene", flags->scene,
-                    "scene file (.sdl or .nff), or a scene bundle (.rfb: rayfarm bundle)")
-        ->required()
-        ->check(CLI::ExistingFile);
+    AddSceneFlags(*cmd, flags->scene,
+                  "scene file (.sdl or .nff), or a scene bundle (.rfb: rayfarm bundle)");
     cmd->add_option("-o,--output", flags->output,
                     "wait for the job and write its image here, as rayfarm render would");
     AddRenderSettingFlags(*cmd, flags->settings);
-    cmd->add_option("--format", flags->format, "scene format: sdl or nff (default: by extension)")
-        ->check(CLI::IsMember({"sdl", "nff"}));
     cmd->add_option("--transfer", flags->transfer, "with -o: srgb or linear, as render's")
         ->capture_default_str()
         ->check(CLI::IsMember({"srgb", "linear"}));

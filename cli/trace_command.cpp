@@ -21,11 +21,10 @@ namespace rayfarm::cli {
 namespace {
 
 struct TraceFlags {
-    std::string scene;
+    SceneFlags scene;   // its format flag is --scene-format: --format is the output's
     std::string pixel;  // X,Y
     int sample = 0;
     std::string format = "text";
-    std::string sceneFormat;  // default: by extension
     RenderSettingFlags settings;
 };
 
@@ -184,9 +183,7 @@ int RunTrace(const TraceFlags& flags) {
     if (flags.settings.crop) {
         return Fail("--crop is for render; trace names its pixel with --pixel", kExitUsage);
     }
-    scene::SceneFormat format = scene::FormatFromPath(flags.scene);
-    if (!flags.sceneFormat.empty()) format = *scene::ParseFormatName(flags.sceneFormat);
-    Expected<scene::LoadedWorld> loaded = LoadRenderWorld(flags.scene, format);
+    Expected<scene::LoadedWorld> loaded = LoadRenderWorld(flags.scene.path, flags.scene.Format());
     if (!loaded) {
         std::fprintf(stderr, "%s\n", loaded.status().message().c_str());
         return kExitInput;
@@ -211,9 +208,8 @@ void RegisterTraceCommand(CLI::App& app, int& exitCode) {
         "trace",
         "Print one camera sample's ray tree at a pixel: each ray's kind, origin, direction, hit "
         "and what it adds, NaN and Inf flagged; the same rays the render traces");
-    cmd->add_option("scene", flags->scene, "scene file (.sdl or .nff), or a scene bundle (.rfb)")
-        ->required()
-        ->check(CLI::ExistingFile);
+    AddSceneFlags(*cmd, flags->scene, "scene file (.sdl or .nff), or a scene bundle (.rfb)",
+                  "--scene-format");
     cmd->add_option("--pixel", flags->pixel, "the pixel, X,Y from the top-left corner")
         ->required()
         ->type_name("X,Y");
@@ -224,9 +220,6 @@ void RegisterTraceCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--format", flags->format, "text, or json for machines")
         ->capture_default_str()
         ->check(CLI::IsMember({"text", "json"}));
-    cmd->add_option("--scene-format", flags->sceneFormat,
-                    "scene format: sdl or nff (default: by extension)")
-        ->check(CLI::IsMember({"sdl", "nff"}));
     AddRenderSettingFlags(*cmd, flags->settings);
     cmd->callback([flags, &exitCode] { exitCode = RunTrace(*flags); });
 }
