@@ -285,12 +285,15 @@ TEST_F(ImageFileTest, JpegRoundTripsApproximately) {
     EXPECT_LT(sumError / double(image.pixels.size() * 3), 0.03);
 }
 
-TEST_F(ImageFileTest, MetadataSurvivesInPngAndExr) {
+// PNG and EXR keep any attribute; TIFF and JPEG get ours packed in ImageDescription. (Radiance
+// HDR keeps no text at all.)
+TEST_F(ImageFileTest, MetadataSurvivesInPngExrTiffAndJpeg) {
     WriteOptions options;
     options.metadata = {{"rayfarm:scene", "scenes/cornell.sdl sha256=ab12"},
-                        {"rayfarm:settings", "{\"spp\": 64, \"depth\": 5}"},
+                        {"rayfarm:settings", "{\"spp\": 64,\n \"depth\": 5} \\"},
                         {"Software", "rayfarm 0.1.0"}};
-    for (const std::string& name : std::vector<std::string>{"meta.png", "meta.exr"}) {
+    for (const std::string& name :
+         std::vector<std::string>{"meta.png", "meta.exr", "meta.tif", "meta.jpg"}) {
         const std::string path = PathOf(name);
         ASSERT_TRUE(WriteImage(path, Ramp(4, 4), options).ok()) << name;
         Expected<std::map<std::string, std::string>> metadata = ReadMetadata(path);

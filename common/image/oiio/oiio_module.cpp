@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "common/image/encode.h"
+#include "common/image/oiio/description_metadata.h"
 #include "common/image/srgb.h"
 #include "common/image/temporary_path.h"
 #include "common/image/transfer.h"
@@ -150,6 +151,33 @@ Status WriteAtomically(std::unique_ptr<OIIO::ImageOutput> out, const std::string
     return Status::Ok();
 }
 
+// The TIFF and JPEG writers keep only the attributes they know; the others we write keep any
+// (PNG as text chunks, EXR as header attributes) or no text at all (HDR; Targa's comment field
+// holds 324 characters). OpenImageIO's "arbitrary_metadata" query says no for PNG too, which
+// keeps them, so the list is ours.
+bool KeepsAnyAttribute(const std::string& formatName) {
+    return formatName != "tiff" && formatName != "jpeg";
+}
+
+// Every entry of the request as an attribute of `spec`. Writers that keep only the attributes
+// they know would drop ours, so those travel packed in ImageDescription, unless the caller set
+// a description of its own.
+void AttachMetadata(const WriteRequest& request, bool keepsAnyAttribute, OIIO::ImageSpec& spec) {
+    std::vector<std::pair<std::string, std::string>> packed;
+    for (size_t i = 0; i < request.count; ++i) {
+        std::string key = request.keys[i];
+        std::string value = request.values[i];
+        if (!keepsAnyAttribute && IsRayfarmKey(key)) {
+            packed.emplace_back(std::move(key), std::move(value));
+        } else {
+            spec.attribute(key, value);
+        }
+    }
+    if (!packed.empty() && spec.find_attribute("ImageDescription") == nullptr) {
+        spec.attribute("ImageDescription", PackDescription(packed));
+    }
+}
+
 // image.cpp has checked the pixel count and the folder; these checks only keep a wrong
 // caller of the C interface from reading out of bounds.
 Status WriteUnchecked(const WriteRequest& request) {
@@ -165,9 +193,7 @@ Status WriteUnchecked(const WriteRequest& request) {
     const EncodedSamples samples =
         Encode(request, storage, out->format_name() == std::string("openexr"));
     OIIO::ImageSpec spec(request.width, request.height, 3, samples.type);
-    for (size_t i = 0; i < request.count; ++i) {
-        spec.attribute(std::string(request.keys[i]), std::string(request.values[i]));
-    }
+    AttachMetadata(request, KeepsAnyAttribute(out->format_name()), spec);
     const bool linear = storage == Storage::kFloat || request.transfer == Transfer::kLinear;
     spec.attribute("oiio:ColorSpace", linear ? "linear" : "sRGB");
     return WriteAtomically(std::move(out), path, spec, samples, prefix);
@@ -326,9 +352,18 @@ Status ReadUnchecked(const std::string& name, OIIO::Filesystem::IOProxy* proxy,
 Status ReadMetadataUnchecked(const std::string& path, const RayfarmImageSink& sink) {
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
     if (!in) return Status::Error("cannot read image " + path + ": " + OIIO::geterror());
-    for (const OIIO::ParamValue& p : in->spec().extra_attribs) {
+    const OIIO::ImageSpec& spec = in->spec();
+    for (const OIIO::ParamValue& p : spec.extra_attribs) {
         if (p.type() == OIIO::TypeDesc::STRING) {
             sink.attribute(sink.context, p.name().c_str(), p.get_string().c_str());
+        }
+    }
+    // What AttachMetadata packed, under the keys it was written with. An attribute the file
+    // holds under the same name was reported above and wins.
+    const std::string description = spec.get_string_attribute("ImageDescription");
+    for (const auto& [key, value] : UnpackDescription(description)) {
+        if (spec.find_attribute(key) == nullptr) {
+            sink.attribute(sink.context, key.c_str(), value.c_str());
         }
     }
     in->close();
