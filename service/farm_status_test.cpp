@@ -19,7 +19,11 @@ TEST(FarmStatusBoardTest, ReadersSeeTheLatestStatusPublished) {
     EXPECT_EQ(board.Latest(), FarmStatus{});
     FarmStatus status;
     status.workersAlive = 3;
-    status.workers.push_back(WorkerStatus{.id = "w1", .state = "working", .job = 7});
+    WorkerStatus worker;  // member by member: g++ 12 warns of the ones a designated list skips
+    worker.id = "w1";
+    worker.state = "working";
+    worker.job = 7;
+    status.workers.push_back(worker);
     board.Publish(status);
     EXPECT_EQ(board.Latest(), status);
 }
