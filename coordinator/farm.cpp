@@ -98,9 +98,15 @@ Status Coordinator::Start() {
     } else {
         net::ConfigureSocket(router_, service_->rules.maxWorkerMessageBytes);
     }
+    fileBudget_ = FileBudgetFor(RaiseOpenFileLimit(), kHardMaxConnectionsWithoutHello);
+    spdlog::debug(
+        "farm: {} file descriptors: {} for workers, {} for connections to say hello, {} "
+        "for the coordinator's own files",
+        fileBudget_.limit, fileBudget_.workers, fileBudget_.waiting, fileBudget_.own);
     gate_.emplace(context_, router_,
-                  net::GateRules{kHelloWithinSeconds, kMaxConnectionsWithoutHello,
-                                 kHelloChanceSeconds, kHardMaxConnectionsWithoutHello});
+                  net::GateRules{kHelloWithinSeconds,
+                                 std::min(kMaxConnectionsWithoutHello, fileBudget_.waiting),
+                                 kHelloChanceSeconds, fileBudget_.waiting});
     RAYFARM_RETURN_IF_ERROR(StartCurve());
     if (only_) RAYFARM_RETURN_IF_ERROR(OpenJournal(*only_));
     RAYFARM_RETURN_IF_ERROR(BindAndStartLocalWorkers());
@@ -360,7 +366,7 @@ Status Coordinator::Loop() {
 void Coordinator::ReportGate() const {
     if (!gate_) return;
     const net::ConnectionGate::Counters& c = gate_->counters();
-    if (c.closedSilent + c.closedExcess + closedConnectionMessages_ +
+    if (c.closedSilent + c.closedExcess + c.hungUp + refusedFull_ + closedConnectionMessages_ +
             peerTroubleLines_.totalHeldBack() ==
         0) {
         return;
@@ -368,10 +374,12 @@ void Coordinator::ReportGate() const {
     spdlog::warn(
         "farm: render {}: {} connections, {} said hello; closed {} that said nothing "
         "for {:.0f} s and {} beyond the {} that may wait at once (or {} for under "
-        "{:.0f} s); ignored {} messages of closed connections; held back {} log lines "
-        "about bad messages",
+        "{:.0f} s), and {} of workers that went; refused {} hellos beyond the {} workers "
+        "that {} open files allow; ignored {} messages of closed connections; held back {} "
+        "log lines about bad messages",
         Short(), c.accepted, c.introduced, c.closedSilent, kHelloWithinSeconds, c.closedExcess,
-        kMaxConnectionsWithoutHello, kHardMaxConnectionsWithoutHello, kHelloChanceSeconds,
+        std::min(kMaxConnectionsWithoutHello, fileBudget_.waiting), fileBudget_.waiting,
+        kHelloChanceSeconds, c.hungUp, refusedFull_, fileBudget_.workers, fileBudget_.limit,
         closedConnectionMessages_, peerTroubleLines_.totalHeldBack());
 }
 
@@ -425,6 +433,13 @@ void Coordinator::SendOrders() {
 }
 
 void Coordinator::Retire(WorkerConnection& worker, const std::string& state) {
+    // Its connection goes with it: a peer that is forgotten must hold no descriptor (500
+    // peers that said hello and went silent would otherwise keep theirs for good).
+    gate_->HangUp(worker.fd, net::Clock::now());
+    Forget(worker, state);
+}
+
+void Coordinator::Forget(WorkerConnection& worker, const std::string& state) {
     board_.Leave(worker.peer);
     worker.stats.state = state;
     worker.stats.tilesPerSecond = worker.stats.tiles / std::max(1e-9, worker.joined.Seconds());

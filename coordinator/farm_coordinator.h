@@ -23,6 +23,7 @@
 #include "coordinator/farm_processes.h"
 #include "coordinator/farm_progress.h"
 #include "coordinator/farm_service.h"
+#include "coordinator/file_budget.h"
 #include "coordinator/job_board.h"
 #include "coordinator/journal.h"
 #include "coordinator/render_job.h"
@@ -48,7 +49,8 @@ inline constexpr int kBundleErrorAgreement = 2;
 // many at once that have had a second's chance (the longest waiting go), nor more than the hard
 // bound at all. Bounded, a flood of silent or unauthenticated connections cannot fill the file
 // table and lock real workers out; the second's chance keeps a burst of real workers (a farm
-// coming back to a restarted coordinator) from losing its hellos.
+// coming back to a restarted coordinator) from losing its hellos. A low file limit lowers both
+// bounds (file_budget.h).
 inline constexpr double kHelloWithinSeconds = 5;
 inline constexpr size_t kMaxConnectionsWithoutHello = 64;
 inline constexpr double kHelloChanceSeconds = 1;
@@ -83,6 +85,7 @@ struct WorkerConnection {
     net::Liveness liveness;
     net::HeartbeatTimer heartbeat;
     util::Stopwatch joined;
+    int fd = -1;  // its connection's descriptor (ZMQ_SRCFD), for the gate to close; -1 unknown
 };
 
 // What `rayfarm serve` gives the broker: the durable jobs, the live status it publishes, and
@@ -158,7 +161,16 @@ private:
     // The loop's timers and the book's orders (farm.cpp).
     void Dispatch();
     void SendOrders();
+    // A worker is gone: its tiles back to the queue, its statistics kept; Retire also closes
+    // its connection, Forget leaves it open (the peer is starting over on it).
     void Retire(WorkerConnection& worker, const std::string& state);
+    void Forget(WorkerConnection& worker, const std::string& state);
+    // One of the local workers this coordinator started, saying hello for the first time:
+    // those always join, so that no flood can lock them out (farm_messages.cpp).
+    bool IsOwnLocalWorker(const proto::Hello& hello) const;
+    // A hello from beyond the file budget's workers is refused (true), its connection left to
+    // the gate to close.
+    bool RefusedAsFull(const net::Incoming& incoming);
     void CheckLiveness(net::Clock::time_point now);
     void CheckLocalProcesses();
     Status CheckTimeout(net::Clock::time_point now);
@@ -202,6 +214,8 @@ private:
     std::unique_ptr<net::ZapAuthenticator> authenticator_;
     zmq::socket_t router_;
     std::optional<net::ConnectionGate> gate_;  // watches router_; set by Start(), before any bind
+    FileBudget fileBudget_;                    // set by Start(), from the raised file limit
+    uint64_t refusedFull_ = 0;                 // hellos refused because the farm was full
     uint64_t closedConnectionMessages_ = 0;    // read from connections the gate closed: ignored
     util::LineBudget peerTroubleLines_{kPeerTroubleLinesPerSecond};
     net::WireCounters counters_;

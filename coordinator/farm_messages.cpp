@@ -144,6 +144,36 @@ void Coordinator::HandleBundleRequest(WorkerConnection& worker, const std::strin
     ++bundlesSent_;
 }
 
+bool Coordinator::IsOwnLocalWorker(const proto::Hello& hello) const {
+    if (hello.host() != farm::HostName() || !local_.Owns(pid_t(hello.pid()))) return false;
+    // Any peer can claim one of our pids; only the first to do so is taken for it.
+    for (const auto& [peer, w] : workers_) {
+        if (w.stats.local && w.stats.pid == hello.pid()) return false;
+    }
+    return true;
+}
+
+bool Coordinator::RefusedAsFull(const net::Incoming& incoming) {
+    size_t remote = 0;
+    for (const auto& [peer, w] : workers_) remote += w.stats.local ? 0 : 1;
+    if (remote < fileBudget_.workers) return false;
+    // The connection stays one still to introduce itself, which the gate closes within
+    // seconds, after the refusal has gone out.
+    ++refusedFull_;
+    if (PeerTroubleLineAllowed()) {
+        spdlog::warn(
+            "farm: render {}: refused {}: the farm is full ({} workers, as many as its limit "
+            "of {} open files allows)",
+            Short(), UnknownPeer(incoming), remote, fileBudget_.limit);
+    }
+    proto::Envelope refused;
+    refused.mutable_refused()->set_reason(
+        "the farm is full: " + std::to_string(remote) +
+        " workers, as many as the coordinator's limit of open files allows");
+    SendTo(incoming.peer, refused);
+    return true;
+}
+
 void Coordinator::HandleHello(const net::Incoming& incoming) {
     const std::string& peer = incoming.peer;
     const std::string& keyName = incoming.authenticatedName;
@@ -160,8 +190,11 @@ void Coordinator::HandleHello(const net::Incoming& incoming) {
         SendTo(peer, refused);
         return;
     }
-    // The same connection saying hello twice: start it over.
-    if (WorkerConnection* existing = Find(peer)) Retire(*existing, "left");
+    // The same connection saying hello twice: start it over, on the connection it is on.
+    WorkerConnection* existing = Find(peer);
+    if (existing) Forget(*existing, "left");
+    const bool local = IsOwnLocalWorker(hello);
+    if (!existing && !local && RefusedAsFull(incoming)) return;
     const auto now = net::Clock::now();
     WorkerConnection w{peer,
                        keyName,
@@ -172,10 +205,11 @@ void Coordinator::HandleHello(const net::Incoming& incoming) {
                        {}};
     // Under CURVE a worker is known by its key's NAME, never by what it says in its hello.
     w.stats.id = (keyName.empty() ? "" : keyName + "/") + "w" + std::to_string(nextWorkerNumber_++);
+    w.fd = incoming.sourceFd;
     w.stats.host = farm::PeerText(hello.host());
     w.stats.pid = hello.pid();
     w.stats.threads = hello.threads();
-    w.stats.local = hello.host() == farm::HostName() && local_.Owns(pid_t(hello.pid()));
+    w.stats.local = local;
     w.stats.state = "working";
     for (const std::string& warning : DifferencesOf(w.stats.id, hello)) {
         spdlog::warn("farm: render {}: {}", Short(), warning);

@@ -6,6 +6,7 @@
 // the peak stays within a bound of the same render unattacked; the numbers are printed
 // (ctest -L security -V shows them). Endpoints are ipc:// in a private folder only.
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
@@ -36,6 +37,8 @@ namespace rayfarm::farmtest {
 namespace {
 
 std::string RayfarmBinary() { return std::string(RAYFARM_BIN_DIR) + "/rayfarm"; }
+// util-linux's, in every Debian: runs a program under the resource limits it is given.
+constexpr const char* kPrlimit = "/usr/bin/prlimit";
 
 // The render every test attacks: slow enough (a delay after each tile) that the floods hit it
 // mid-render and the 5 s hello deadline passes during it.
@@ -51,6 +54,34 @@ uint64_t PeakKiB(pid_t pid) {
         if (line.rfind("VmHWM:", 0) == 0) return std::stoull(line.substr(6));
     }
     return 0;
+}
+
+// A port of 127.0.0.1 that was free a moment ago (the kernel's choice).
+int FreeTcpPort() {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t length = sizeof address;
+    int port = 0;
+    if (::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0 &&
+        ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
+        port = ntohs(address.sin_port);
+    }
+    ::close(fd);
+    return port;
+}
+
+// Whether something listens on `port` of 127.0.0.1.
+bool Accepts(int port) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    address.sin_port = htons(uint16_t(port));
+    const bool accepted = ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+    ::close(fd);
+    return accepted;
 }
 
 // What a hostile peer sends: hello or not, then nothing, junk, or absurd results.
@@ -227,31 +258,38 @@ protected:
 
     // Runs the farm render with `attack` against its endpoint on another thread (it must stop
     // when `over` turns true), reading the coordinator's peak memory until it exits.
+    // With `fileLimit`, the coordinator runs under that RLIMIT_NOFILE, soft and hard (prlimit);
+    // with `tcpPort`, it listens on that port of 127.0.0.1 (--insecure) instead of ipc://.
     static Attacked RenderUnder(
         const std::function<void(const std::string&, const std::atomic<bool>&)>& attack,
-        const std::string& name) {
+        const std::string& name, size_t fileLimit = 0, int tcpPort = 0) {
         const std::string socketPath = dir_->path() + "/" + name + ".ipc";
+        const std::string endpoint =
+            tcpPort > 0 ? "tcp://127.0.0.1:" + std::to_string(tcpPort) : "ipc://" + socketPath;
         const std::string output = dir_->path() + "/" + name + ".png";
         const std::string logPath = dir_->path() + "/" + name + ".log";
         std::vector<std::string> args = {"--log-level", "warn"};
         for (const std::string& a : RenderArgs(output)) args.push_back(a);
-        const std::vector<std::string> farm = {"--workers",
-                                               "1",
-                                               "--listen",
-                                               "ipc://" + socketPath,
-                                               "--test-worker-delay-ms",
-                                               "40",
-                                               "--worker-timeout",
-                                               "60"};
+        const std::vector<std::string> farm = {
+            "--workers",        "1", "--listen", endpoint, "--test-worker-delay-ms", "40",
+            "--worker-timeout", "60"};
         args.insert(args.end(), farm.begin(), farm.end());
+        if (tcpPort > 0) args.push_back("--insecure");
+        std::string program = RayfarmBinary();
+        if (fileLimit > 0) {
+            const std::string limit = std::to_string(fileLimit);
+            args.insert(args.begin(), {"--nofile=" + limit + ":" + limit, "--", program});
+            program = kPrlimit;
+        }
         util::Stopwatch clock;
-        ChildProcess coordinator(RayfarmBinary(), args, logPath);
-        while (!std::filesystem::exists(socketPath) && clock.Seconds() < 30) {
+        ChildProcess coordinator(program, args, logPath);
+        while (!(tcpPort > 0 ? Accepts(tcpPort) : std::filesystem::exists(socketPath)) &&
+               clock.Seconds() < 30) {
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
         }
         std::atomic<bool> over{false};
         std::thread attacker;
-        if (attack) attacker = std::thread([&] { attack("ipc://" + socketPath, over); });
+        if (attack) attacker = std::thread([&] { attack(endpoint, over); });
         Attacked result;
         std::optional<int> status;
         while (!(status = coordinator.Wait(0.01)) && clock.Seconds() < 240) {
@@ -312,6 +350,37 @@ TEST_F(PeerFloodTest, FiveHundredSocketsThatSayHelloAndNothingMore) {
         },
         "500 hello-only sockets");
     ExpectSurvived(attacked, 64);
+}
+
+// The file table is what a flood of connections exhausts. Under a limit of 192 descriptors the
+// coordinator keeps 107 for workers (coordinator/file_budget.h): the other hellos of 300 are
+// refused, and their connections closed within seconds, while the render goes on. Over TCP:
+// libzmq 4.3.4 aborts when an ipc:// accept finds the file table full (file_budget.h), and an
+// ipc:// endpoint is open to this user's own processes only.
+TEST_F(PeerFloodTest, ThreeHundredHellosUnderALimitOf192OpenFiles) {
+    const Attacked attacked = RenderUnder(
+        [](const std::string& endpoint, const std::atomic<bool>& over) {
+            zmq::context_t context;
+            context.set(zmq::ctxopt::max_sockets, 4096);
+            std::vector<zmq::socket_t> sockets;
+            for (int i = 0; i < 300 && !over; ++i) {
+                sockets.emplace_back(context, zmq::socket_type::dealer);
+                net::ConfigureSocket(sockets.back());
+                sockets.back().connect(endpoint);
+                (void)net::Send(sockets.back(), Hello(200000 + i), nullptr);
+            }
+            while (!over) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        },
+        "300 hellos, 192 open files", 192, FreeTcpPort());
+    ExpectSurvived(attacked, 64);
+    static const std::regex refused("refused (\\d+) hellos beyond the 107 workers that 192 open");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(attacked.log, m, refused)) << attacked.log;
+    // Fewer than the 193 beyond the bound when slow peers' hellos come after silent ones were
+    // declared dead (5 s) and their connections closed, which frees room.
+    EXPECT_GT(std::stoull(m[1]), 0u) << attacked.log;
+    std::printf("[ numbers  ] %-34s %s hellos refused as the farm was full\n", "",
+                m[1].str().c_str());
 }
 
 // They finish the ZMTP handshake (libzmq does it) and never say hello; they reconnect when
