@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -98,20 +99,23 @@ int Run(int jobs, double seconds) {
     return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int ParseAndRun(int argc, char** argv) {
     CLI::App app{"rayfarm-bench-api: requests a second of the service's HTTP API"};
     int jobs = 5000;
     double seconds = 3;
     app.add_option("--jobs", jobs, "jobs in the store before the list is timed")
         ->capture_default_str();
     app.add_option("--seconds", seconds, "seconds each measurement runs")->capture_default_str();
+    CLI11_PARSE(app, argc, argv);
+    return Run(jobs, seconds);
+}
+
+}  // namespace
+
+// Exceptions (the store, the HTTP client, a failed allocation): caught here, with the reason.
+int main(int argc, char** argv) {
     try {
-        app.parse(argc, argv);
-        return Run(jobs, seconds);
-    } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return ParseAndRun(argc, argv);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "rayfarm-bench-api: %s\n", e.what());
         return 1;

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <string>
@@ -163,11 +164,7 @@ double Median(std::vector<double> v) {
     return v.empty() ? 0 : v[v.size() / 2];
 }
 
-}  // namespace
-}  // namespace rayfarm
-
-int main(int argc, char** argv) {
-    using namespace rayfarm;
+int Run(int argc, char** argv) {
     CLI::App app{"The farm coordinator's ceiling: tile results a second, and its peak memory"};
     int width = 4096, height = 2048, tile = 32, runs = 5;
     app.add_option("--width", width)->capture_default_str();
@@ -225,4 +222,17 @@ int main(int argc, char** argv) {
         *std::max_element(rates.begin(), rates.end()), Median(cpuPerTile), PeakMiB(),
         PeakMiB() / frameMiB, frameMiB);
     return 0;
+}
+
+}  // namespace
+}  // namespace rayfarm
+
+// Exceptions (a failed allocation, a ZeroMQ error): caught here, with the reason.
+int main(int argc, char** argv) {
+    try {
+        return rayfarm::Run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rayfarm-bench-coordinator: %s\n", e.what());
+        return 1;
+    }
 }

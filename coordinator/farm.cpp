@@ -62,7 +62,7 @@ Coordinator::Coordinator(const farm::SceneBundle& bundle, const render::RenderSe
 
 Coordinator::Coordinator(const FarmOptions& options, ServiceLink link)
     : options_(options),
-      service_(std::move(link)),
+      service_(link),
       board_([] { return net::Clock::now(); }),
       router_(context_, zmq::socket_type::router),
       progress_(false, stderr) {}
