@@ -1,4 +1,3 @@
-#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -11,6 +10,7 @@
 #include "cli/exit_codes.h"
 #include "cli/listen_endpoint.h"
 #include "common/util/log.h"
+#include "common/util/wakeup.h"
 #include "coordinator/farm_service.h"
 #include "service/farm_status.h"
 #include "service/job_store.h"
@@ -85,8 +85,9 @@ int RunServe(const ServeFlags& flags) {
     spdlog::info("serve: state in {} (schema {})", store->path(),
                  service::JobStore::SchemaVersion());
     service::FarmStatusBoard status;
-    std::atomic<bool> jobsChanged{false};
-    api::HttpApi server(*store, status, http, [&jobsChanged] { jobsChanged = true; });
+    Expected<util::Wakeup> jobsChanged = util::Wakeup::Create();
+    if (!jobsChanged.ok()) return Fail(jobsChanged.status(), kExitFarm);
+    api::HttpApi server(*store, status, http, [&jobsChanged] { jobsChanged->Raise(); });
     if (Status started = server.Start(); !started.ok()) return Fail(started, kExitUsage);
     // On stderr at every log level: scripts and tests read the port chosen for :0 here.
     std::fprintf(stderr, "rayfarm serve: HTTP API and dashboard on http://%s:%d/\n",
@@ -106,7 +107,7 @@ int RunServe(const ServeFlags& flags) {
     serve.maxActiveJobs = flags.maxActiveJobs;
 
     const Status served =
-        coordinator::ServeFarm(*store, status, options, serve, &jobsChanged, nullptr);
+        coordinator::ServeFarm(*store, status, options, serve, &*jobsChanged, nullptr);
     status.Close();  // wakes the event streams, so the server stops at once
     server.Stop();
     return served.ok() ? 0 : Fail(served, kExitFarm);

@@ -312,9 +312,13 @@ FarmOutput Coordinator::Output() {
 
 Status Coordinator::Loop() {
     while (service_ || !only_->assembler.Complete()) {
-        zmq::pollitem_t item{router_.handle(), 0, ZMQ_POLLIN, 0};
+        // The service also sleeps on its wake-up, so a job submitted over HTTP is read from
+        // the store and dealt at once, not after the rest of the poll.
+        const util::Wakeup* wakeup = service_ ? service_->jobsChanged : nullptr;
+        zmq::pollitem_t items[2] = {{router_.handle(), 0, ZMQ_POLLIN, 0},
+                                    {nullptr, wakeup ? wakeup->fd() : -1, ZMQ_POLLIN, 0}};
         try {
-            zmq::poll(&item, 1, kPollInterval);
+            zmq::poll(items, wakeup ? 2 : 1, service_ ? ServicePoll(kPollInterval) : kPollInterval);
         } catch (const zmq::error_t& e) {
             if (e.num() != EINTR) return Status::Error(std::string("farm: poll: ") + e.what());
         }
@@ -343,6 +347,12 @@ Status Coordinator::Loop() {
             if (!service_) return expired;
             spdlog::warn("farm: render {}: {}", Short(), expired.message());
         }
+        if (service_) {
+            // The store's changes before dealing: a job that came in this turn (the wake-up
+            // above) is dealt in this turn too, not after the next poll.
+            RAYFARM_RETURN_IF_ERROR(FinishJobs());
+            RAYFARM_RETURN_IF_ERROR(Reconcile());
+        }
         Dispatch();
         for (auto& [peer, w] : workers_) {
             if (!w.heartbeat.Due(now)) continue;
@@ -352,8 +362,6 @@ Status Coordinator::Loop() {
         }
         if (service_) {
             RestartLocalWorkers(now);
-            RAYFARM_RETURN_IF_ERROR(FinishJobs());
-            RAYFARM_RETURN_IF_ERROR(Reconcile());
             PublishStatus();
             continue;
         }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <map>
 #include <optional>
 #include <set>
@@ -93,8 +94,9 @@ struct WorkerConnection {
 struct ServiceLink {
     service::JobStore* store = nullptr;
     service::FarmStatusBoard* status = nullptr;
-    std::atomic<bool>* jobsChanged = nullptr;  // read the store again at once when set
-    const std::atomic<bool>* stop = nullptr;   // return from Serve() when set
+    // Raised when the store changed: wakes the loop's poll, which reads the store at once.
+    const util::Wakeup* jobsChanged = nullptr;
+    const std::atomic<bool>* stop = nullptr;  // return from Serve() when set
     ServeOptions rules;
 };
 
@@ -134,6 +136,9 @@ private:
     // The service's side (farm_service.cpp): the store's jobs onto the board and back.
     Status ServeLoop();
     Status Reconcile(bool force = false);
+    // How long the loop may sleep in its poll, at most `longest`: less while a change the
+    // store was woken for waits for the reads' spacing.
+    std::chrono::milliseconds ServicePoll(std::chrono::milliseconds longest) const;
     Status LoadJob(const service::JobSummary& summary);
     Status RestoreTiles(RenderJob& job);
     Status FinishJobs();
@@ -247,6 +252,7 @@ private:
     // The service's: when the store was last read, tiles accepted since the start, and the
     // jobs that could not be loaded (so they are not tried again every turn).
     util::Stopwatch sinceReconcile_;
+    bool storeChanged_ = false;  // woken for a change not read yet
     util::Stopwatch sinceStatus_;
     int64_t tilesAccepted_ = 0;
     std::map<service::JobId, uint64_t> renderIdOfJob_;  // the store's jobs on the board

@@ -1,6 +1,7 @@
 #include "coordinator/farm_service.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "common/farm/convert.h"
@@ -46,12 +47,21 @@ Status Coordinator::Serve() {
     return status;
 }
 
+std::chrono::milliseconds Coordinator::ServicePoll(std::chrono::milliseconds longest) const {
+    if (!storeChanged_) return longest;
+    // A change waits for the reads' spacing only: the poll ends when it is over.
+    const double left = service_->rules.minSecondsBetweenReads - sinceReconcile_.Seconds();
+    return std::clamp(std::chrono::milliseconds(int64_t(std::ceil(left * 1000))),
+                      std::chrono::milliseconds(0), longest);
+}
+
 Status Coordinator::Reconcile(bool force) {
-    const bool woken = service_->jobsChanged && service_->jobsChanged->exchange(false);
-    if (!force && !woken && sinceReconcile_.Seconds() < service_->rules.readStoreSeconds) {
-        return Status::Ok();
-    }
+    if (service_->jobsChanged && service_->jobsChanged->Take()) storeChanged_ = true;
+    const double since = sinceReconcile_.Seconds();
+    const bool changed = storeChanged_ && since >= service_->rules.minSecondsBetweenReads;
+    if (!force && !changed && since < service_->rules.readStoreSeconds) return Status::Ok();
     sinceReconcile_.Restart();
+    storeChanged_ = false;
     service::JobStore& store = *service_->store;
 
     // The jobs on the board follow the store: pause, resume, cancel, priority.
@@ -379,7 +389,7 @@ void Coordinator::PublishStatus(bool force) {
 
 Status ServeFarm(service::JobStore& store, service::FarmStatusBoard& status,
                  const FarmOptions& options, const ServeOptions& serve,
-                 std::atomic<bool>* jobsChanged, const std::atomic<bool>* stop) {
+                 const util::Wakeup* jobsChanged, const std::atomic<bool>* stop) {
     if (serve.maxActiveJobs < 1) return Status::Error("farm: the service needs room for a job");
     Coordinator coordinator(options, ServiceLink{&store, &status, jobsChanged, stop, serve});
     return coordinator.Serve();

@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "common/util/status.h"
+#include "common/util/wakeup.h"
 #include "coordinator/farm.h"
 #include "service/farm_status.h"
 #include "service/job_store.h"
@@ -22,8 +23,14 @@ struct ServeOptions {
     // saying so, instead of raising the bound for every peer: a peer that announces a huge frame
     // and stalls could otherwise make the service hold that much. 64 MiB fits tiles of 1024 px.
     int64_t maxWorkerMessageBytes = int64_t(64) << 20;
-    // The store is read for new jobs and changes this often (and at once when jobsChanged).
+    // The store is read for new jobs and changes this often, and at once when jobsChanged
+    // is raised (the HTTP API raises it after each change it makes)...
     double readStoreSeconds = 0.25;
+    // ...but not sooner than this after the last read, however fast changes come: a read walks
+    // every runnable job, so a flood of submissions is read in batches (a read for every
+    // change cost jobs/s accepted: bench/NOTES.md, "The service"), while the first change
+    // after a quiet spell is read at once.
+    double minSecondsBetweenReads = 0.02;
     // The FarmStatus is published this often.
     double statusSeconds = 0.25;
 };
@@ -36,11 +43,12 @@ struct ServeOptions {
 // started again continues every job where it was and renders no recorded tile twice. Pause,
 // resume, cancel and priority are read from the store (the HTTP API writes them there);
 // done and failed are written back with their reasons. `status` gets the workers, the jobs'
-// pace and events. Runs until SIGINT or SIGTERM, or until `stop` is set.
+// pace and events. `jobsChanged` (may be null) wakes the loop from its poll to read the store
+// at once. Runs until SIGINT or SIGTERM, or until `stop` is set.
 // Errors: the endpoint, keys or worker binary (as RenderOnFarm's); the store failing (the
 // service stops rather than count a tile it could not keep).
 Status ServeFarm(service::JobStore& store, service::FarmStatusBoard& status,
                  const FarmOptions& options, const ServeOptions& serve,
-                 std::atomic<bool>* jobsChanged, const std::atomic<bool>* stop = nullptr);
+                 const util::Wakeup* jobsChanged, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace rayfarm::coordinator

@@ -22,6 +22,7 @@
 #include "api/job_image.h"
 #include "common/farm/convert.h"
 #include "common/render/filter.h"
+#include "common/util/wakeup.h"
 #include "coordinator/farm_service.h"
 #include "proto/rayfarm.pb.h"
 #include "service/blob_hash.h"
@@ -99,12 +100,14 @@ bool WaitFor(Done done, double seconds = kJobSeconds) {
 class RunningService {
 public:
     RunningService(JobStore& store, service::FarmStatusBoard& status,
-                   std::vector<std::string> workerArgs = {}, int workers = 2) {
+                   std::vector<std::string> workerArgs = {}, int workers = 2,
+                   coordinator::ServeOptions serve = {})
+        : changed_(std::move(*util::Wakeup::Create())) {
         options_ = farmtest::TestOptions();
         options_.localWorkers = workers;
         options_.localWorkerArgs = std::move(workerArgs);
-        thread_ = std::thread([&, this] {
-            result_ = coordinator::ServeFarm(store, status, options_, {}, &changed_, &stop_);
+        thread_ = std::thread([&, this, serve] {
+            result_ = coordinator::ServeFarm(store, status, options_, serve, &changed_, &stop_);
         });
     }
     ~RunningService() { (void)Stop(); }
@@ -113,11 +116,12 @@ public:
         if (thread_.joinable()) thread_.join();
         return result_;
     }
-    void Changed() { changed_ = true; }
+    // As the HTTP API does after each change it makes to the store.
+    void Changed() { changed_.Raise(); }
 
 private:
     coordinator::FarmOptions options_;
-    std::atomic<bool> changed_{false};
+    util::Wakeup changed_;
     std::atomic<bool> stop_{false};
     Status result_ = Status::Ok();
     std::thread thread_;
@@ -287,6 +291,31 @@ TEST(FarmService, RestartsLocalWorkersThatDieAndTheJobEndsWithTheSameImage) {
     EXPECT_EQ(finishers.size(), 2u);
     for (int pid : finishers) EXPECT_EQ(killed.count(pid), 0u) << "pid " << pid;
     EXPECT_TRUE(SameBytes(ImageOf(*store, id, settings), LocalImage()));
+}
+
+// The loop reads the store when woken, not only on its timer: with the timer an hour away, a
+// job submitted while the service runs (as the API submits one: into the store, then the
+// wake-up) is rendered, paused and resumed on the wake-up alone.
+TEST(FarmService, TheWakeUpMakesTheLoopReadTheStoreAtOnce) {
+    TempDir dir;
+    Expected<JobStore> store = JobStore::Open(dir.path() + "/state");
+    ASSERT_TRUE(store.ok());
+    service::FarmStatusBoard status;
+    coordinator::ServeOptions serve;
+    serve.readStoreSeconds = 3600;
+    RunningService service(*store, status, {"--test-tile-delay-ms=50"}, 2, serve);
+    ASSERT_TRUE(WaitFor([&] { return status.LastTick().has_value(); }));  // past its first read
+    const JobId id = Submit(*store, TestBundle(), SmallSettings(8), "woken");
+    service.Changed();
+    ASSERT_TRUE(WaitFor([&] { return store->TileIndices(id)->size() >= 3; }));
+    ASSERT_EQ(*store->SetState(id, JobState::kPaused, "by test"), service::Outcome::kApplied);
+    service.Changed();
+    ASSERT_TRUE(WaitFor([&] { return status.Latest().jobs.empty(); }));  // off the board
+    ASSERT_EQ(*store->SetState(id, JobState::kQueued, "by test"), service::Outcome::kApplied);
+    service.Changed();
+    ASSERT_TRUE(WaitFor([&] { return StateOf(*store, id) == JobState::kDone; }));
+    ASSERT_TRUE(service.Stop().ok());
+    EXPECT_TRUE(SameBytes(ImageOf(*store, id, SmallSettings(8)), LocalImage()));
 }
 
 // GET /api/health over the real loop: not ready before the loop runs, ok once it ticks, and
