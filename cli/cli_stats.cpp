@@ -27,6 +27,24 @@ std::string VerifyLine(const nlohmann::json& verify) {
     return text + "\n";
 }
 
+// "farm: a worker took 0.41 s to join (bundle, scene, world), then 2.1 ms a tile beyond its
+// tracing": what the overhead is made of, so that a user can choose the tile size (each tile
+// pays the second) and the worker count (each worker pays the first). Empty when the workers
+// rendered too few tiles to tell.
+std::string CostLine(const nlohmann::json& farm) {
+    const double join = farm.value("join_seconds", -1.0);
+    const double perTile = farm.value("overhead_seconds_per_tile", -1.0);
+    if (join < 0) return "";
+    char line[192];
+    int n = std::snprintf(line, sizeof line,
+                          "farm: a worker took %.2f s to join (bundle, scene, world)", join);
+    if (perTile >= 0 && n > 0 && size_t(n) < sizeof line) {
+        std::snprintf(line + n, sizeof line - size_t(n), ", then %.1f ms a tile beyond tracing",
+                      perTile * 1e3);
+    }
+    return std::string(line) + "\n";
+}
+
 }  // namespace
 
 nlohmann::json ToJson(const RenderReport& r) {
@@ -105,6 +123,7 @@ std::string FormatSummary(const RenderReport& r) {
                   r.farm.value("bytes_per_pixel", 0.0), 100.0 * r.farm.value("overhead", 0.0),
                   r.farm.value("tiles_requeued", 0), r.farm.value("backup_copies", 0));
     out << line;
+    out << CostLine(r.farm);
     if (const int reused = r.farm.value("tiles_reused", 0); reused > 0) {
         std::snprintf(line, sizeof line,
                       "farm: %d of %d tiles reused from the journal (--resume)\n", reused, r.tiles);

@@ -105,6 +105,10 @@ nlohmann::json FarmJson(const coordinator::FarmOutput& out) {
     // The share of the workers' thread time not spent tracing: start-up, waiting, transfer.
     const double capacity = double(threads) * out.seconds;
     farm["overhead"] = capacity > 0 ? 1.0 - out.busySeconds / capacity : 0.0;
+    // Where the rest went (coordinator/worker_costs.h): a fixed cost a worker pays to join, and
+    // one each tile pays; -1 where no worker rendered enough tiles to tell.
+    farm["join_seconds"] = out.joinSeconds;
+    farm["overhead_seconds_per_tile"] = out.overheadSecondsPerTile;
     farm["bytes_received"] = out.bytesReceived;
     farm["bytes_sent"] = out.bytesSent;
     farm["bytes_per_pixel"] = out.bytesPerPixel;
@@ -126,7 +130,9 @@ nlohmann::json FarmJson(const coordinator::FarmOutput& out) {
                                    {"state", w.state},
                                    {"tiles", w.tiles},
                                    {"rays", w.rays.total()},
-                                   {"busy_seconds", w.busySeconds}});
+                                   {"busy_seconds", w.busySeconds},
+                                   {"join_seconds", w.joinSeconds},
+                                   {"overhead_seconds_per_tile", w.overheadSecondsPerTile}});
     }
     return farm;
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <vector>
 
 #include "common/farm/convert.h"
 #include "common/farm/message_size.h"
@@ -268,6 +269,28 @@ Expected<FarmOutput> Coordinator::Run() {
     return Output();
 }
 
+namespace {
+
+void SummariseCosts(FarmOutput& out) {
+    std::vector<double> joins;
+    double overhead = 0;
+    int tiles = 0;
+    for (const WorkerStats& s : out.workers) {
+        if (s.joinSeconds >= 0) joins.push_back(s.joinSeconds);
+        if (s.overheadSecondsPerTile >= 0) {
+            overhead += s.overheadSecondsPerTile * s.tiles;
+            tiles += s.tiles;
+        }
+    }
+    if (!joins.empty()) {
+        std::sort(joins.begin(), joins.end());
+        out.joinSeconds = joins[joins.size() / 2];
+    }
+    if (tiles > 0) out.overheadSecondsPerTile = overhead / tiles;
+}
+
+}  // namespace
+
 FarmOutput Coordinator::Output() {
     const TileBook& book = only_->book;
     FarmOutput out;
@@ -279,12 +302,14 @@ FarmOutput Coordinator::Output() {
     for (const WorkerStats& s : retired_) byId[s.id] = s;
     for (auto& [peer, w] : workers_) {
         w.stats.state = book.Blocked(peer) ? "banned" : "finished";
+        CloseStats(w);
         byId[w.stats.id] = w.stats;
     }
     for (const std::string& id : joinOrder_) {
         if (byId.count(id)) out.workers.push_back(byId[id]);
     }
     for (const WorkerStats& s : out.workers) out.busySeconds += s.busySeconds;
+    SummariseCosts(out);
     out.bytesReceived = counters_.received;
     out.bytesSent = counters_.sent;
     out.bytesPerPixel = double(out.bytesReceived + out.bytesSent) /
@@ -447,10 +472,17 @@ void Coordinator::Retire(WorkerConnection& worker, const std::string& state) {
     Forget(worker, state);
 }
 
+void Coordinator::CloseStats(WorkerConnection& worker) {
+    WorkerStats& s = worker.stats;
+    s.tilesPerSecond = s.tiles / std::max(1e-9, worker.joined.Seconds());
+    s.joinSeconds = worker.costs.JoinSeconds();
+    s.overheadSecondsPerTile = worker.costs.OverheadSecondsPerTile(s.threads);
+}
+
 void Coordinator::Forget(WorkerConnection& worker, const std::string& state) {
     board_.Leave(worker.peer);
     worker.stats.state = state;
-    worker.stats.tilesPerSecond = worker.stats.tiles / std::max(1e-9, worker.joined.Seconds());
+    CloseStats(worker);
     EmitEvent("worker", std::nullopt, worker.stats.id, state);
     retired_.push_back(worker.stats);
     // A service runs for months: it keeps only the latest that went, for its status page.

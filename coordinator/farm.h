@@ -24,7 +24,10 @@ struct WorkerStats {
     render::RayCounts rays;
     double busySeconds = 0;     // sum of its tiles' render times (thread seconds)
     double tilesPerSecond = 0;  // accepted tiles over the time it was connected
-    std::string state;          // "working", "finished", "dead", "left", "banned"
+    // What its time went to besides tracing (worker_costs.h); -1 where too few results tell.
+    double joinSeconds = -1;             // hello to first result, less that tile's rendering
+    double overheadSecondsPerTile = -1;  // thread seconds a tile, after the first
+    std::string state;                   // "working", "finished", "dead", "left", "banned"
 };
 
 // What the progress bar shows; also handed to FarmOptions::onProgress.
@@ -145,7 +148,11 @@ struct FarmOutput {
     int ownRenders = 0;
     int tilesDiscarded = 0;
     std::vector<std::string> liars;
-    double busySeconds = 0;             // sum over workers: rendering thread-seconds
+    double busySeconds = 0;  // sum over workers: rendering thread-seconds
+    // The farm's costs beyond tracing (worker_costs.h), over the workers that tell them: the
+    // median time to join, and the thread seconds per tile, weighted by their tiles; -1 if none.
+    double joinSeconds = -1;
+    double overheadSecondsPerTile = -1;
     std::vector<std::string> warnings;  // e.g. a worker of another build
 };
 

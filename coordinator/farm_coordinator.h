@@ -29,6 +29,7 @@
 #include "coordinator/journal.h"
 #include "coordinator/render_job.h"
 #include "coordinator/tile_book.h"
+#include "coordinator/worker_costs.h"
 #include "service/farm_status.h"
 #include "service/job_store.h"
 
@@ -86,6 +87,7 @@ struct WorkerConnection {
     net::Liveness liveness;
     net::HeartbeatTimer heartbeat;
     util::Stopwatch joined;
+    WorkerCosts costs{};  // from the arrival times of its results
     int fd = -1;  // its connection's descriptor (ZMQ_SRCFD), for the gate to close; -1 unknown
 };
 
@@ -170,6 +172,8 @@ private:
     // its connection, Forget leaves it open (the peer is starting over on it).
     void Retire(WorkerConnection& worker, const std::string& state);
     void Forget(WorkerConnection& worker, const std::string& state);
+    // Its rates and costs as of now, into its statistics (at the end, or when it goes).
+    void CloseStats(WorkerConnection& worker);
     // One of the local workers this coordinator started, saying hello for the first time:
     // those always join, so that no flood can lock them out (farm_messages.cpp).
     bool IsOwnLocalWorker(const proto::Hello& hello) const;

@@ -253,7 +253,10 @@ Status Coordinator::HandleResult(WorkerConnection& worker, const proto::TileResu
         return Status::Ok();
     }
     const Verdict verdict = board_.Accept(worker.peer, key);
-    if (verdict != Verdict::kCompare) worker.stats.tiles += 1;  // a check is no tile of its own
+    if (verdict != Verdict::kCompare) {  // a check is no tile of its own
+        worker.stats.tiles += 1;
+        worker.costs.NoteResult(worker.joined.Seconds(), result->seconds);
+    }
     worker.stats.rays += result->rays;
     worker.stats.busySeconds += result->seconds;
     TakeResult(*job, verdict, key, std::move(*result), message, worker.stats.id);
