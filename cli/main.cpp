@@ -38,12 +38,10 @@ int Main(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);  // --help
-        if (std::optional<std::string> typo = rayfarm::cli::DescribeUnknownWord(app)) {
-            std::fprintf(stderr, "rayfarm: error: %s\nRun with --help for more information.\n",
-                         typo->c_str());
-        } else {
-            app.exit(e);
-        }
+        // Every error of the parser in the one form the verbs' own errors take.
+        const std::optional<std::string> typo = rayfarm::cli::DescribeUnknownWord(app);
+        std::fprintf(stderr, "rayfarm: error: %s\nRun with --help for more information.\n",
+                     typo ? typo->c_str() : e.what());
         // CLI11's own codes (105-109) say which parser rule fired, not what the user should do.
         return rayfarm::cli::kExitUsage;
     } catch (const std::exception& e) {

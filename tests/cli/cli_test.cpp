@@ -5,8 +5,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -447,11 +449,47 @@ TEST_F(Cli, EveryVerbExitsWithTheDocumentedCodes) {
         4);
     EXPECT_EQ(Rayfarm("convert " + scene + " -o /proc/x.sdl").exitCode, 4);
     EXPECT_EQ(Rayfarm("bundle " + scene + " -o /proc/x.rfb").exitCode, 4);
+    EXPECT_EQ(Rayfarm("trace " + scene + " --pixel 1,1 --bogus").exitCode, 2);
+    EXPECT_EQ(Rayfarm("trace " + broken + " --pixel 1,1").exitCode, 3);
+    EXPECT_EQ(Rayfarm("serve --bogus").exitCode, 2);
     // 5: the farm. Nobody connects to this endpoint.
     CommandResult lonely =
         Rayfarm("render " + scene + " -o " + Path("a.png") + " -q --listen ipc://" +
                 Path("farm.ipc") + " --worker-timeout 0.5");
     EXPECT_EQ(lonely.exitCode, 5) << lonely.err;
+}
+
+// The codes of docs/cli.md's table, in its order ("0", "1", ..., "128+N").
+std::vector<std::string> DocumentedExitCodes(const std::string& markdown) {
+    std::vector<std::string> codes;
+    std::istringstream lines(markdown.substr(markdown.find("## Exit codes")));
+    std::string line;
+    std::getline(lines, line);
+    while (std::getline(lines, line) && line.rfind("## ", 0) != 0) {
+        static const std::regex row("^\\| ([0-9N+]+) \\|");
+        if (std::smatch found; std::regex_search(line, found, row)) codes.push_back(found[1]);
+    }
+    return codes;
+}
+
+// The codes `rayfarm --help` lists under its "Exit codes" heading, in its order.
+std::vector<std::string> HelpExitCodes(const std::string& help) {
+    std::vector<std::string> codes;
+    std::istringstream lines(help.substr(help.find("Exit codes")));
+    std::string line;
+    static const std::regex row("^  ([0-9N+]+) {2,}");
+    while (std::getline(lines, line)) {
+        if (std::smatch found; std::regex_search(line, found, row)) codes.push_back(found[1]);
+    }
+    return codes;
+}
+
+// The docs' copy of the table cannot drift from the one the program prints.
+TEST_F(Cli, TheDocumentedExitCodesAreTheOnesHelpPrints) {
+    const std::vector<std::string> documented = DocumentedExitCodes(Slurp(Source("docs/cli.md")));
+    const std::vector<std::string> printed = HelpExitCodes(Rayfarm("--help").out);
+    EXPECT_EQ(documented, (std::vector<std::string>{"0", "1", "2", "3", "4", "5", "128+N"}));
+    EXPECT_EQ(documented, printed);
 }
 
 // A farm of remote workers only: the summary counts their threads, not the zero local ones.
