@@ -38,6 +38,16 @@ add_test(NAME deploy_runtime_packages_cover_every_library
                  $<TARGET_FILE:rayfarm_image_oiio>)
 set_tests_properties(deploy_runtime_packages_cover_every_library PROPERTIES LABELS "deploy")
 
+# The docs' command lines (README.md, docs/, deploy/README.md): every verb and --flag shown is
+# one the built programs' --help lists, so that renaming a flag in the code cannot leave a
+# newcomer's first command broken.
+file(GLOB doc_pages CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
+add_test(NAME docs_command_lines_match_the_programs
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_doc_commands.py
+                 $<TARGET_FILE_DIR:rayfarm> ${CMAKE_SOURCE_DIR}/README.md
+                 ${CMAKE_SOURCE_DIR}/deploy/README.md ${doc_pages})
+set_tests_properties(docs_command_lines_match_the_programs PROPERTIES LABELS "cli" TIMEOUT 60)
+
 # deploy/k8s/ without a cluster: every document parses, every flag of its command lines is one
 # the built programs' --help lists, mounts, Secrets, Services and probes fit together, and the
 # probes' path answers a real `rayfarm serve` without its token.
