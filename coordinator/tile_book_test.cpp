@@ -225,6 +225,30 @@ TEST_F(TileBookTest, ATileThatFailsTooOftenFailsTheRender) {
     EXPECT_NE(status.message().find("tile 0 failed 2 times"), std::string::npos)
         << status.message();
     EXPECT_NE(status.message().find("name-of-b: second"), std::string::npos) << status.message();
+    EXPECT_NE(status.message().find(" on 2 workers;"), std::string::npos) << status.message();
+}
+
+// The coordinator's own word (a deadline it saw pass) may end a render that one worker holds:
+// the message counts that one worker in the singular.
+TEST_F(TileBookTest, ATileThatTimesOutOnItsOnlyWorkerSaysOneWorker) {
+    TileBookRules rules;
+    rules.maxTileAttempts = 2;
+    rules.tileTimeoutSeconds = 10;
+    rules.speculate = false;
+    TileBook& book = MakeBook(1, rules);
+    Join("a", 1);
+    Status status = Status::Ok();
+    for (int attempt = 1; attempt <= 2 && status.ok(); ++attempt) {
+        board_.Deal();
+        EXPECT_EQ(board_.TakeOrders(), (std::vector<Order>{DealOf("a", 0, attempt)}));
+        clock_.Advance(11);
+        status = book.ExpireDeadlines();
+        board_.TakeOrders();                  // the cancel
+        board_.Answer("a", Key(0, attempt));  // its late answer gives the credit back
+    }
+    ASSERT_FALSE(status.ok());
+    EXPECT_NE(status.message().find("failed 2 times on 1 worker;"), std::string::npos)
+        << status.message();
 }
 
 TEST_F(TileBookTest, AFailedTileGoesBackToItsWorkerWhenNoOtherIsLeft) {
