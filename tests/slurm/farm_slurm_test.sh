@@ -7,8 +7,9 @@
 #   array       deploy/slurm/rayfarm-workers.sbatch as `sbatch --array=0-1`, one 1-thread
 #               worker per array task, for a coordinator that this test runs outside Slurm;
 #               both array tasks must have rendered tiles
-#   allocation  deploy/slurm/rayfarm.sbatch as a one-node `sbatch --nodes=1` job: the
-#               coordinator in the batch step and one worker beside it, started by srun
+#   allocation  deploy/slurm/rayfarm.sbatch as a one-node `sbatch --nodes=1` job on a scene
+#               bundle (rayfarm bundle): the coordinator in the batch step and one worker
+#               beside it, started by srun
 #   serve       a long-lived `rayfarm serve` outside Slurm (CURVE keys of the run, the HTTP
 #               API on loopback) and rayfarm-workers.sbatch as a long-lived array
 #               (RAYFARM_ONCE=0); two jobs submitted with `rayfarm submit` one after the
@@ -339,11 +340,19 @@ array)
     done
     say "farm image after $rendered s;$summary" ;;
 allocation)
-    # The batch script runs the coordinator; its output lands beside the log.
+    # The batch script runs the coordinator on a scene bundle, as its usage line shows: one file
+    # the first node reads, whatever folders the scene's assets came from.
+    timeout 60 "$rayfarm" bundle "$scene" -o "$work/scene.rfb" ||
+        fail "rayfarm bundle of the scene failed"
+    # The image's metadata names the scene it came from (scene.rfb), so the reference is made
+    # from the bundle too; that a bundle renders its scene's pixels is the cli tests' to show.
+    timeout 60 "$rayfarm" render "$work/scene.rfb" -o "$work/single.png" "${kImage[@]}" \
+        --threads 2 --quiet || fail "the single-process render of the bundle failed"
+    # Its output lands beside the log.
     submitted=$(env "${job_env[@]}" RAYFARM_PORT="$farm_port" RAYFARM_LISTEN_HOST=127.0.0.1 \
                     timeout 20 sbatch --parsable --nodes=1 --ntasks-per-node=1 --cpus-per-task=2 \
                     --time=5 --chdir="$work" --output="$work/out/allocation-%j.log" \
-                    "$deploy/rayfarm.sbatch" "$scene" "$work/farm.png" "${kImage[@]}") ||
+                    "$deploy/rayfarm.sbatch" "$work/scene.rfb" "$work/farm.png" "${kImage[@]}") ||
         fail "sbatch --nodes=1 failed"
     job=${submitted%%;*}
     say "job $job submitted $(elapsed) s after the start"
