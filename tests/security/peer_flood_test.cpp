@@ -96,6 +96,22 @@ proto::Envelope Hello(int pid) {
     return hello;
 }
 
+// `count` libzmq peers, each saying hello (as pids from `firstPid` on) and then nothing until
+// `over`; they reconnect when cut, as any libzmq peer does, but never say hello again.
+void SayHelloAndNothingMore(const std::string& endpoint, int count, int firstPid,
+                            const std::atomic<bool>& over) {
+    zmq::context_t context;
+    context.set(zmq::ctxopt::max_sockets, 4096);
+    std::vector<zmq::socket_t> sockets;
+    for (int i = 0; i < count && !over; ++i) {
+        sockets.emplace_back(context, zmq::socket_type::dealer);
+        net::ConfigureSocket(sockets.back());
+        sockets.back().connect(endpoint);
+        (void)net::Send(sockets.back(), Hello(firstPid + i), nullptr);
+    }
+    while (!over) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
 // A ZMTP 3.0 peer (NULL mechanism, a DEALER) on the coordinator's ipc:// socket, written byte by
 // byte so that it can do what no libzmq peer does: stop in the middle of a frame.
 class RawZmtpPeer {
@@ -337,16 +353,7 @@ Attacked* PeerFloodTest::unattacked_ = nullptr;
 TEST_F(PeerFloodTest, FiveHundredSocketsThatSayHelloAndNothingMore) {
     const Attacked attacked = RenderUnder(
         [](const std::string& endpoint, const std::atomic<bool>& over) {
-            zmq::context_t context;
-            context.set(zmq::ctxopt::max_sockets, 4096);
-            std::vector<zmq::socket_t> sockets;
-            for (int i = 0; i < 500; ++i) {
-                sockets.emplace_back(context, zmq::socket_type::dealer);
-                net::ConfigureSocket(sockets.back());
-                sockets.back().connect(endpoint);
-                (void)net::Send(sockets.back(), Hello(100000 + i), nullptr);
-            }
-            while (!over) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            SayHelloAndNothingMore(endpoint, 500, 100000, over);
         },
         "500 hello-only sockets");
     ExpectSurvived(attacked, 64);
@@ -360,16 +367,7 @@ TEST_F(PeerFloodTest, FiveHundredSocketsThatSayHelloAndNothingMore) {
 TEST_F(PeerFloodTest, ThreeHundredHellosUnderALimitOf192OpenFiles) {
     const Attacked attacked = RenderUnder(
         [](const std::string& endpoint, const std::atomic<bool>& over) {
-            zmq::context_t context;
-            context.set(zmq::ctxopt::max_sockets, 4096);
-            std::vector<zmq::socket_t> sockets;
-            for (int i = 0; i < 300 && !over; ++i) {
-                sockets.emplace_back(context, zmq::socket_type::dealer);
-                net::ConfigureSocket(sockets.back());
-                sockets.back().connect(endpoint);
-                (void)net::Send(sockets.back(), Hello(200000 + i), nullptr);
-            }
-            while (!over) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            SayHelloAndNothingMore(endpoint, 300, 200000, over);
         },
         "300 hellos, 192 open files", 192, FreeTcpPort());
     ExpectSurvived(attacked, 64);
