@@ -109,6 +109,18 @@ TEST_P(ScaleTest, ImageMatchesTheUnitScaleOne) {
     EXPECT_GT(Psnr(unit, scaled), 40.0) << "scale " << GetParam();
 }
 
+// Adaptive sampling decides from each pixel's own samples (adaptive_sampling.h): those are
+// the same colours at any scale, so its image must hold as the uniform one does, and a pixel
+// whose decision flips on rounding moves by noise only.
+TEST_P(ScaleTest, TheAdaptiveImageMatchesTheUnitScaleOneToo) {
+    render::RenderSettings settings = ScaleSettings();
+    settings.adaptive = render::AdaptiveSampling{};
+    static const image::Image unit = Render(RichScene(), settings).image;
+    const image::Image scaled = Render(Transformed(RichScene(), GetParam()), settings).image;
+    EXPECT_EQ(NonFinitePixels(scaled), 0u);
+    EXPECT_GT(Psnr(unit, scaled), 40.0) << "scale " << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(Scales, ScaleTest, ::testing::Values(1e-4, 1e-2, 1e2, 1e4, 1e6),
                          ScaleName);
 
