@@ -12,6 +12,11 @@
            with 2 local workers; the time from the process's start to the HTTP API answering
            and to the first new tile accepted. Each run starts from a fresh copy of that folder
            and ends with kill -9.
+  load     the farm loop's CPU to put a job on the board: repeats of the showcase (one bundle)
+           submitted to a service with no worker and room on its board for all of them, so each
+           is loaded (its blobs read, its scene parsed unless the loop has parsed that bundle
+           before) and none rendered; only the service's main thread, which runs the loop, is
+           counted (the API's threads parse every submission too, to refuse a broken one).
   cpu      the coordinator's CPU per tile with and without the database: one frame rendered by
            `rayfarm render --workers 2` (no store) and submitted to `rayfarm serve --workers 2`
            (every accepted tile recorded in SQLite before it counts). Only the coordinator's own
@@ -22,7 +27,7 @@ Runs alternate between the configurations compared, so a busy spell on a shared 
 each alike; medians of --runs. The state folders go to OUT (default out/bench-service: on the
 disk the service would use; synchronous=NORMAL costs nothing on a tmpfs).
 
-Usage: bench/service.py [submit|latency|restart|cpu ...] [--runs N]
+Usage: bench/service.py [submit|latency|restart|load|cpu ...] [--runs N]
        (make bench-service, or cmake --build build --target bench-service: builds first)
 Environment: BUILD (default build), RAYFARM (default $BUILD/bin/rayfarm), OUT, RUNS.
 """
@@ -56,9 +61,11 @@ def load():
         return " ".join(f.read().split()[:3])
 
 
-def cpu_seconds(pid):
-    """The process's own user + system CPU, its threads included and its children not."""
-    with open(f"/proc/{pid}/stat") as f:
+def cpu_seconds(pid, thread=None):
+    """The process's own user + system CPU, its threads included and its children not; or, given
+    a thread's id, that thread's alone."""
+    path = f"/proc/{pid}/stat" if thread is None else f"/proc/{pid}/task/{thread}/stat"
+    with open(path) as f:
         text = f.read()
     fields = text[text.rindex(")") + 2:].split()  # the name may hold spaces
     return (int(fields[11]) + int(fields[12])) / TICKS
@@ -406,6 +413,46 @@ def bench_restart(runs):
 
 
 # ---------------------------------------------------------------------------------------------
+def bench_load(runs):
+    n = 50
+    flags = ["--width", "320", "--height", "240", "--spp", "1"]
+    state = fresh(os.path.join(OUT, "load", "state"))
+    serve = Serve(state, ["--listen", "ipc://" + os.path.join(OUT, "load", "workers.ipc"),
+                          "--max-active-jobs", "1024"], os.path.join(OUT, "load", "serve.log"))
+    per_job, wall = [], []
+    try:
+        serve.wait_http()
+        api = Api(serve.port)
+
+        def on_board(ids, timeout=300):
+            deadline = time.monotonic() + timeout
+            for i in ids:
+                while api.json("GET", f"/api/jobs/{i}")["state"] != "running":
+                    if time.monotonic() > deadline:
+                        raise RuntimeError(f"job {i} never came on the board; see {serve.log.name}")
+                    time.sleep(0.01)
+
+        _, job = rayfarm_submit(serve.port, flags)
+        body, blobs, _ = submission_template(api, job)
+        on_board([job])
+        for r in range(runs):
+            before = cpu_seconds(serve.proc.pid, serve.proc.pid)
+            start = time.monotonic()
+            ids = [api.submit(dict(body, name=f"run {r} job {i}"), blobs) for i in range(n)]
+            on_board(ids)
+            wall.append(time.monotonic() - start)
+            per_job.append((cpu_seconds(serve.proc.pid, serve.proc.pid) - before) / n)
+            print(f"  run {r + 1}: {n} jobs on the board in {wall[-1]:.2f} s, the loop's CPU "
+                  f"{1e3 * per_job[-1]:.1f} ms a job   load {load()}")
+    finally:
+        serve.stop()
+    print(f"the loop's CPU to put a showcase job on the board (medians of {runs}; {n} repeats a "
+          f"run, {' '.join(flags)}, no worker): {1e3 * median(per_job):.1f} ms a job "
+          f"({spread([1e3 * c for c in per_job])} ms); all {n} on the board {median(wall):.2f} s "
+          "after the first submission")
+
+
+# ---------------------------------------------------------------------------------------------
 def render_cpu(flags, out):
     """`rayfarm render --workers 2`: the coordinator's own CPU, read from its process once it
     has exited but before it is reaped (its workers' CPU is then in its children's fields)."""
@@ -475,14 +522,14 @@ def bench_cpu(runs):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("parts", nargs="*", metavar="submit|latency|restart|cpu",
-                        help="what to measure (default: all four)")
+    parser.add_argument("parts", nargs="*", metavar="submit|latency|restart|load|cpu",
+                        help="what to measure (default: all five)")
     parser.add_argument("--runs", type=int, default=int(os.environ.get("RUNS", "5")),
                         help="runs of each measure, whose medians are given (default: $RUNS, "
                              "else 5)")
     args = parser.parse_args()
     parts = {"submit": bench_submit, "latency": bench_latency, "restart": bench_restart,
-             "cpu": bench_cpu}
+             "load": bench_load, "cpu": bench_cpu}
     for part in args.parts:
         if part not in parts:
             parser.error(f"{part}: not one of {', '.join(parts)}")

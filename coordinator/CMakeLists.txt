@@ -13,7 +13,7 @@ target_link_libraries(rayfarm_coordinator PRIVATE ZLIB::ZLIB)
 rayfarm_add_test(journal_test SOURCES journal_test.cpp LIBS rayfarm::coordinator LABELS "farm")
 rayfarm_add_test(coordinator_test SOURCES tile_book_test.cpp job_board_test.cpp farm_hello_test.cpp
                  farm_journal_test.cpp verify_test.cpp farm_processes_test.cpp
-                 file_budget_test.cpp worker_costs_test.cpp
+                 file_budget_test.cpp worker_costs_test.cpp parsed_bundles_test.cpp
                  LIBS rayfarm::coordinator LABELS "farm")
 # One translation unit (a unity build): each small farm_*.cpp parsed ZeroMQ, protobuf and the
 # job store again (~6 s of CPU apiece); together about a sixth of that, on `make demo`'s path.

@@ -27,6 +27,7 @@
 #include "coordinator/file_budget.h"
 #include "coordinator/job_board.h"
 #include "coordinator/journal.h"
+#include "coordinator/parsed_bundles.h"
 #include "coordinator/render_job.h"
 #include "coordinator/tile_book.h"
 #include "coordinator/worker_costs.h"
@@ -262,6 +263,7 @@ private:
     std::map<service::JobId, uint64_t> renderIdOfJob_;  // the store's jobs on the board
     std::map<uint64_t, std::string> failedReasons_;     // jobs that failed, by render id
     std::set<service::JobId> unloadable_;  // failed to load; failed in the store, not retried
+    ParsedBundles parsedBundles_;          // the scenes of the jobs loaded, by their manifests
 
     ProgressPrinter progress_;
     util::Stopwatch sinceProgress_;

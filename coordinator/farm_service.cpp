@@ -187,10 +187,14 @@ Status Coordinator::LoadJob(const service::JobSummary& summary) {
     added.storedState = summary.state;
     added.storedPriority = summary.priority;
     renderIdOfJob_[id] = renderId;
-    if (Status prepared = Prepare(added); !prepared.ok()) {
+    // A scene submitted again is not parsed again (its blobs are still read: the workers
+    // need them).
+    const std::string parsedKey = ParsedBundles::KeyOf(job.bundle);
+    if (Status prepared = Prepare(added, parsedBundles_.LightsOf(parsedKey)); !prepared.ok()) {
         DropJob(renderId);
         return fail(prepared.message());
     }
+    parsedBundles_.Remember(parsedKey, added.sceneLights);
     RAYFARM_RETURN_IF_ERROR(RestoreTiles(added));
     if (summary.state == service::JobState::kPaused) {
         board_.Pause(renderId);

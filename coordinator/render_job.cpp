@@ -31,17 +31,22 @@ uint64_t NewRenderId() {
            uint64_t(std::chrono::steady_clock::now().time_since_epoch().count());
 }
 
-Status Prepare(RenderJob& job) {
+Status Prepare(RenderJob& job, std::optional<size_t> knownLights) {
     job.bundleHash = farm::BundleHash(job.bundle);
     farm::ToProto(job.bundle, job.bundleHash, job.bundleMessage.mutable_bundle());
     farm::ToProto(job.settings, &job.settingsMessage);
-    scene::MemoryFileSource files(job.bundle.files);
-    Expected<scene::Scene> scene = scene::LoadScene(job.bundle.mainFile, job.bundle.format, files);
-    if (!scene.ok()) {
-        return Status::Error("farm: the coordinator cannot load the scene from its bundle: " +
-                             scene.status().message());
+    if (!knownLights) {
+        scene::MemoryFileSource files(job.bundle.files);
+        Expected<scene::Scene> scene =
+            scene::LoadScene(job.bundle.mainFile, job.bundle.format, files);
+        if (!scene.ok()) {
+            return Status::Error("farm: the coordinator cannot load the scene from its bundle: " +
+                                 scene.status().message());
+        }
+        knownLights = scene->lights.size();
     }
-    job.resultCheck.emplace(job.layout, job.settings, scene->lights.size());
+    job.sceneLights = *knownLights;
+    job.resultCheck.emplace(job.layout, job.settings, job.sceneLights);
     return Status::Ok();
 }
 

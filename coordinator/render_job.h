@@ -47,6 +47,7 @@ struct RenderJob {
     render::Assembler assembler;
     TileBook& book;
     std::optional<farm::ResultCheck> resultCheck;  // set by Prepare()
+    size_t sceneLights = 0;                        // set by Prepare()
     std::string bundleHash;
     proto::Envelope bundleMessage;
     proto::RenderSettings settingsMessage;
@@ -82,7 +83,9 @@ struct RenderJob {
 uint64_t NewRenderId();
 
 // Builds the messages every worker gets and what its results are checked against, from the
-// bundle (parsed here once). Errors: a bundle that does not parse.
-Status Prepare(RenderJob& job);
+// bundle: parsed here once, unless `knownLights` says what the parse would (the service's
+// loop knows that of a bundle it has parsed before: ParsedBundles). Errors: a bundle that
+// does not parse.
+Status Prepare(RenderJob& job, std::optional<size_t> knownLights = std::nullopt);
 
 }  // namespace rayfarm::coordinator
