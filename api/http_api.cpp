@@ -436,7 +436,7 @@ void HttpApi::Impl::JobImage(const httplib::Request& req, httplib::Response& res
     if (!bytes.ok()) return ReplyError(res, 500, bytes.status().message());
     res.status = 200;
     res.set_header("Cache-Control", "no-store");
-    res.set_content(std::move(*bytes), std::string(ImageContentType(extension)));
+    res.set_content(*bytes, std::string(ImageContentType(extension)));  // httplib copies it
 }
 
 void HttpApi::Impl::MissingBlobs(const httplib::Request& req, httplib::Response& res,
@@ -633,7 +633,7 @@ void HttpApi::Impl::Routes() {
         ReplyError(res, res.status, message);
     });
     server.set_exception_handler([](const httplib::Request& req, httplib::Response& res,
-                                    std::exception_ptr error) {
+                                    const std::exception_ptr& error) {
         std::string what = "unknown";
         try {
             if (error) std::rethrow_exception(error);

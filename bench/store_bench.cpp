@@ -150,7 +150,7 @@ void ReopenAfterRestart(benchmark::State& state, Durability durability) {
                                             return Status::Ok();
                                         })
                           .ok());
-        RAYFARM_CHECK(bytes == 2000u * 32768u);
+        RAYFARM_CHECK(bytes == size_t{2000} * 32768);
     }
 }
 

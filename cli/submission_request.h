@@ -12,8 +12,10 @@
 namespace rayfarm::cli {
 
 // What `rayfarm submit` sends: the body of POST /api/jobs (docs/api.md) and the bundle's files
-// by their blob hash (SHA-256), of which it uploads those the service lacks.
-struct SubmissionRequest {
+// by their blob hash (SHA-256), of which it uploads those the service lacks. (clang-tidy 14
+// flags every struct with a nlohmann::json member: the library's noexcept moves hold throws
+// it cannot rule out.)
+struct SubmissionRequest {  // NOLINT(bugprone-exception-escape)
     nlohmann::json body;
     std::map<std::string, std::string> blobs;  // hash -> bytes
 };

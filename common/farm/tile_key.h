@@ -16,9 +16,9 @@ struct TileKey {
     int tileIndex = 0;
     int attempt = 0;
 
-    // NOLINTNEXTLINE(modernize-use-nullptr): clang-tidy 14 takes the 0 its own defaulted <=>
-    // compares against for a null pointer
-    auto operator<=>(const TileKey&) const = default;
+    // clang-tidy 14 takes the 0 its own defaulted <=> compares against for a null pointer,
+    // hence the NOLINT.
+    auto operator<=>(const TileKey&) const = default;  // NOLINT(modernize-use-nullptr)
 };
 
 void ToProto(const TileKey& key, proto::TileKey* out);

@@ -40,7 +40,8 @@ std::vector<double> Blur(const std::vector<double>& plane, int width, int height
         for (int x = 0; x < width; ++x) {
             double sum = 0, weight = 0;
             for (int k = std::max(-kRadius, -x); k <= std::min(kRadius, width - 1 - x); ++k) {
-                const double w = kWeights[size_t(k + kRadius)];
+                const int tap = k + kRadius;  // 0 .. 2 kRadius
+                const double w = kWeights[size_t(tap)];
                 const int column = x + k;
                 sum += w * plane[size_t(y) * width + size_t(column)];
                 weight += w;
@@ -52,7 +53,8 @@ std::vector<double> Blur(const std::vector<double>& plane, int width, int height
         for (int x = 0; x < width; ++x) {
             double sum = 0, weight = 0;
             for (int k = std::max(-kRadius, -y); k <= std::min(kRadius, height - 1 - y); ++k) {
-                const double w = kWeights[size_t(k + kRadius)];
+                const int tap = k + kRadius;  // 0 .. 2 kRadius
+                const double w = kWeights[size_t(tap)];
                 const int row = y + k;
                 sum += w * rows[size_t(row) * width + x];
                 weight += w;
