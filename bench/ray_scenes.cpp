@@ -131,8 +131,10 @@ BenchScene RandomSpheres(uint32_t count) {
     return scene;
 }
 
-RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
-                    const RaySetOptions& options) {
+namespace {
+
+// NxN jittered camera rays per pixel, in scanline order, a pixel's samples together.
+std::vector<Ray> PrimaryRays(const BenchScene& scene, const RaySetOptions& options) {
     const Vec3 forward = glm::normalize(scene.lookAt - scene.eye);
     const Vec3 right = glm::normalize(glm::cross(forward, scene.up));
     const Vec3 up = glm::cross(right, forward);
@@ -140,8 +142,8 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
     const float aspect = float(options.width) / float(options.height);
     const int n = options.samplesPerSide;
 
-    RaySets sets;
-    sets.primary.reserve(size_t(options.width) * options.height * n * n);
+    std::vector<Ray> primary;
+    primary.reserve(size_t(options.width) * options.height * n * n);
     for (int y = 0; y < options.height; ++y) {
         for (int x = 0; x < options.width; ++x) {
             for (int s = 0; s < n * n; ++s) {
@@ -154,12 +156,21 @@ RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
                 const float py = float(y) + (float(row) + jitter.v) / float(n);
                 const float sx = (2 * px / float(options.width) - 1) * tanHalf * aspect;
                 const float sy = (1 - 2 * py / float(options.height)) * tanHalf;
-                sets.primary.push_back(
+                primary.push_back(
                     {scene.eye, glm::normalize(forward + sx * right + sy * up), kInfinity});
             }
         }
     }
+    return primary;
+}
 
+}  // namespace
+
+RaySets MakeRaySets(const BenchScene& scene, const render::Geometry& geometry,
+                    const RaySetOptions& options) {
+    const int n = options.samplesPerSide;
+    RaySets sets;
+    sets.primary = PrimaryRays(scene, options);
     for (size_t i = 0; i < sets.primary.size(); ++i) {
         const Ray& ray = sets.primary[i];
         render::SurfaceHit hit;

@@ -36,6 +36,37 @@ Status TooMany(const char* kind, uint64_t claimed, uint64_t most) {
                          " exceed the most the settings allow, " + std::to_string(most));
 }
 
+// The tile's ray counts against what its camera rays may trace: `grid` camera rays a pass
+// (one NxN grid of every pixel, `perGrid` a pixel), exactly one pass without adaptive sampling
+// and whole grids between the fewest and the most passes with it; and no more secondary rays
+// than `most` of each kind per camera ray.
+Status CheckRayCounts(const render::RayCounts& rays, uint64_t grid, uint64_t perGrid,
+                      const render::PassLimits& passes, const render::RayCounts& most) {
+    const uint64_t fewest = render::SaturatingMultiply(grid, uint64_t(passes.minPasses));
+    const uint64_t cameraRays = render::SaturatingMultiply(grid, uint64_t(passes.maxPasses));
+    if (passes.maxPasses == 1 && rays.camera != cameraRays) {
+        return Status::Error("camera rays " + std::to_string(rays.camera) +
+                             ", the tile traces exactly " + std::to_string(cameraRays));
+    }
+    // Adaptive: each pixel traces whole grids, between the fewest passes and the most.
+    if (passes.maxPasses > 1 && (rays.camera < fewest || rays.camera > cameraRays ||
+                                 (perGrid > 0 && rays.camera % perGrid != 0))) {
+        return Status::Error("camera rays " + std::to_string(rays.camera) +
+                             ", the tile traces whole grids from " + std::to_string(fewest) +
+                             " to " + std::to_string(cameraRays));
+    }
+    if (uint64_t m = render::SaturatingMultiply(cameraRays, most.shadow); rays.shadow > m) {
+        return TooMany("shadow", rays.shadow, m);
+    }
+    if (uint64_t m = render::SaturatingMultiply(cameraRays, most.reflection); rays.reflection > m) {
+        return TooMany("reflection", rays.reflection, m);
+    }
+    if (uint64_t m = render::SaturatingMultiply(cameraRays, most.refraction); rays.refraction > m) {
+        return TooMany("refraction", rays.refraction, m);
+    }
+    return Status::Ok();
+}
+
 }  // namespace
 
 ResultCheck::ResultCheck(const render::FrameLayout& layout, const render::RenderSettings& settings,
@@ -82,33 +113,8 @@ Status ResultCheck::Check(const render::TileResult& result, int tileIndex) const
     // One grid of every pixel, the camera rays of a pass.
     const uint64_t grid = render::SaturatingMultiply(
         mostPerCameraRay_.camera, uint64_t(rect.pixels()) * uint64_t(layout_.samplesPerPixel()));
-    const uint64_t fewest = render::SaturatingMultiply(grid, uint64_t(passes_.minPasses));
-    const uint64_t cameraRays = render::SaturatingMultiply(grid, uint64_t(passes_.maxPasses));
-    if (passes_.maxPasses == 1 && result.rays.camera != cameraRays) {
-        return Status::Error("camera rays " + std::to_string(result.rays.camera) +
-                             ", the tile traces exactly " + std::to_string(cameraRays));
-    }
-    // Adaptive: each pixel traces whole grids, between the fewest passes and the most.
     const uint64_t perGrid = uint64_t(layout_.samplesPerPixel()) * mostPerCameraRay_.camera;
-    if (passes_.maxPasses > 1 && (result.rays.camera < fewest || result.rays.camera > cameraRays ||
-                                  (perGrid > 0 && result.rays.camera % perGrid != 0))) {
-        return Status::Error("camera rays " + std::to_string(result.rays.camera) +
-                             ", the tile traces whole grids from " + std::to_string(fewest) +
-                             " to " + std::to_string(cameraRays));
-    }
-    const render::RayCounts& most = mostPerCameraRay_;
-    if (uint64_t m = render::SaturatingMultiply(cameraRays, most.shadow); result.rays.shadow > m) {
-        return TooMany("shadow", result.rays.shadow, m);
-    }
-    if (uint64_t m = render::SaturatingMultiply(cameraRays, most.reflection);
-        result.rays.reflection > m) {
-        return TooMany("reflection", result.rays.reflection, m);
-    }
-    if (uint64_t m = render::SaturatingMultiply(cameraRays, most.refraction);
-        result.rays.refraction > m) {
-        return TooMany("refraction", result.rays.refraction, m);
-    }
-    return Status::Ok();
+    return CheckRayCounts(result.rays, grid, perGrid, passes_, mostPerCameraRay_);
 }
 
 }  // namespace rayfarm::farm

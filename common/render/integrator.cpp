@@ -239,6 +239,8 @@ LightSample SampleSphereLight(const Frame& frame, float cosMax, float distance, 
 
 }  // namespace
 
+// Long on purpose: the per-light loop of the hot path, whose shadow hint and sums the trace
+// observer's block mirrors term for term beside them (kObserved; compiled out of renders).
 template <typename Observer>
 void IntegratorOf<Observer>::GatherLight(uint32_t li, const SurfaceHit& hit, const Vec3& lit,
                                          const Vec3& toViewer, const MaterialData& m, int depth,
