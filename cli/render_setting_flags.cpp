@@ -124,7 +124,7 @@ std::optional<std::vector<int>> ParseWholeNumbers(std::string_view text, size_t 
 
 Status CheckMergedSettings(const render::RenderSettings& settings) {
     if (!settings.crop) return Status::Ok();
-    const Status crop = render::CheckCropWindow(*settings.crop, settings.width, settings.height);
+    Status crop = render::CheckCropWindow(*settings.crop, settings.width, settings.height);
     if (crop.ok()) return crop;
     return Status::Error("--" + std::string(settings::kCrop.flag) + ": " + crop.message());
 }

@@ -93,12 +93,12 @@ Expected<std::optional<Job>> JobStore::GetJob(JobId id) {
     }
     SqliteStatement::Use use(impl_->selectBundleFiles);
     use.Bind(1, id);
-    while (true) {
-        Expected<bool> row = use.Step("read a job's bundle");
-        if (!row) return row.status();
-        if (!*row) break;
-        job.bundle.files.push_back({use.Text(0), use.Text(1)});
-    }
+    Expected<std::vector<BundleFile>> files =
+        Impl::ReadAll<BundleFile>(use, "read a job's bundle", [](const auto& row) {
+            return BundleFile{row.Text(0), row.Text(1)};
+        });
+    if (!files) return files.status();
+    job.bundle.files = std::move(*files);
     return std::optional<Job>(std::move(job));
 }
 
@@ -197,18 +197,14 @@ Expected<std::vector<StateChange>> JobStore::History(JobId id) {
     std::lock_guard guard(impl_->mutex);
     SqliteStatement::Use use(impl_->selectHistory);
     use.Bind(1, id);
-    std::vector<StateChange> changes;
-    while (true) {
-        Expected<bool> row = use.Step("read a job's history");
-        if (!row) return row.status();
-        if (!*row) return changes;
+    return Impl::ReadAll<StateChange>(use, "read a job's history", [](const auto& row) {
         StateChange change;
-        change.atMs = use.Integer(0);
-        if (!use.IsNull(1)) change.from = ParseJobState(use.Text(1));
-        change.to = ParseJobState(use.Text(2)).value_or(JobState::kFailed);
-        change.reason = use.Text(3);
-        changes.push_back(std::move(change));
-    }
+        change.atMs = row.Integer(0);
+        if (!row.IsNull(1)) change.from = ParseJobState(row.Text(1));
+        change.to = ParseJobState(row.Text(2)).value_or(JobState::kFailed);
+        change.reason = row.Text(3);
+        return change;
+    });
 }
 
 Expected<Outcome> JobStore::RecordTile(JobId id, int64_t tileIndex, std::string_view result,
@@ -262,13 +258,8 @@ Expected<std::vector<int64_t>> JobStore::TileIndices(JobId id) {
     std::lock_guard guard(impl_->mutex);
     SqliteStatement::Use use(impl_->selectTileIndices);
     use.Bind(1, id);
-    std::vector<int64_t> indices;
-    while (true) {
-        Expected<bool> row = use.Step("list a job's tiles");
-        if (!row) return row.status();
-        if (!*row) return indices;
-        indices.push_back(use.Integer(0));
-    }
+    return Impl::ReadAll<int64_t>(use, "list a job's tiles",
+                                  [](const auto& row) { return row.Integer(0); });
 }
 
 Status JobStore::ForEachTile(JobId id, const std::function<Status(const AcceptedTile&)>& visit) {

@@ -129,15 +129,22 @@ struct JobStore::Impl {
         return job;
     }
 
-    Expected<std::vector<JobSummary>> ReadSummaries(SqliteStatement::Use& use,
-                                                    std::string_view what) {
-        std::vector<JobSummary> jobs;
+    // Steps `use` to its last row, each turned into a T by `read(use)`.
+    template <typename T, typename Read>
+    static Expected<std::vector<T>> ReadAll(SqliteStatement::Use& use, std::string_view what,
+                                            const Read& read) {
+        std::vector<T> rows;
         while (true) {
             Expected<bool> row = use.Step(what);
             if (!row) return row.status();
-            if (!*row) return jobs;
-            jobs.push_back(ReadSummary(use));
+            if (!*row) return rows;
+            rows.push_back(read(use));
         }
+    }
+
+    static Expected<std::vector<JobSummary>> ReadSummaries(SqliteStatement::Use& use,
+                                                           std::string_view what) {
+        return ReadAll<JobSummary>(use, what, ReadSummary);
     }
 
     // The job's state and tile count, or none for an unknown job.
