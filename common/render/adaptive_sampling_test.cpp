@@ -12,6 +12,13 @@
 #include "common/render/integrator.h"
 #include "common/render/progressive_point.h"
 #include "common/render/tile_renderer.h"
+#include "common/util/sanitizer.h"
+
+// A sanitizer's run-time (make tsan, make fuzz) defines operator new itself, and a second
+// definition does not link: such a build counts nothing, and the test that counts skips.
+#if defined(RAYFARM_THREAD_SANITIZER) || defined(RAYFARM_ADDRESS_SANITIZER)
+#define RAYFARM_SANITIZER_OWNS_NEW 1
+#endif
 
 // Every allocation of this test program is counted, so a test can say that sampling more
 // allocates nothing more. Counting changes nothing else.
@@ -19,6 +26,7 @@ namespace {
 std::atomic<long long> gAllocations{0};
 }  // namespace
 
+#ifndef RAYFARM_SANITIZER_OWNS_NEW
 // GCC sees malloc's block handed out by a replaced operator new and freed by the matching
 // replaced delete, and warns of a mismatch that is not one.
 #pragma GCC diagnostic push
@@ -31,6 +39,7 @@ void* operator new(size_t size) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
 #pragma GCC diagnostic pop
+#endif
 
 namespace rayfarm::render {
 namespace {
@@ -155,6 +164,9 @@ RenderSettings Adaptive(float threshold) {
 // Tracing more samples allocates nothing more: a tile's allocations are its result's, the
 // same whether its pixels take the fewest passes or the most.
 TEST(AdaptiveTileRenderer, SamplingMoreAllocatesNothingMore) {
+#ifdef RAYFARM_SANITIZER_OWNS_NEW
+    GTEST_SKIP() << "a sanitizer's operator new cannot be replaced to count allocations";
+#endif
     const World world = SoftLitSphereWorld();
     TileRenderer fewest(world, Adaptive(1.0f));
     // Below any threshold the table admits: even a flat pixel takes every pass.
