@@ -9,9 +9,9 @@
 
 namespace rayfarm::worker {
 
-RenderThread::RenderThread(JobQueue& queue, zmq::context_t& context,
-                           const std::string& resultsAddress, RenderHooks hooks, int threadIndex)
-    : queue_(queue), results_(context, resultsAddress), hooks_(hooks), threadIndex_(threadIndex) {}
+RenderThread::RenderThread(JobQueue& queue, zmq::context_t& context, const ResultChannel& results,
+                           RenderHooks hooks, int threadIndex)
+    : queue_(queue), results_(context, results), hooks_(hooks), threadIndex_(threadIndex) {}
 
 void RenderThread::Run() {
     while (std::optional<Job> job = queue_.Pop()) {

@@ -24,7 +24,7 @@ struct RenderHooks {
 // result channel, with the tile's pixels or a TileFailed.
 class RenderThread {
 public:
-    RenderThread(JobQueue& queue, zmq::context_t& context, const std::string& resultsAddress,
+    RenderThread(JobQueue& queue, zmq::context_t& context, const ResultChannel& results,
                  RenderHooks hooks, int threadIndex);
 
     void Run();

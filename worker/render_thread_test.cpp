@@ -28,7 +28,7 @@ protected:
 
     void StartThread(RenderHooks hooks = {}) {
         thread_ = std::thread(
-            [this, hooks] { RenderThread(queue_, context_, results_.address(), hooks, 0).Run(); });
+            [this, hooks] { RenderThread(queue_, context_, results_, hooks, 0).Run(); });
     }
     void StopThread() {
         queue_.Stop();

@@ -8,6 +8,7 @@
 #include <zmq_addon.hpp>
 
 #include "common/util/check.h"
+#include "common/util/sanitizer.h"
 
 namespace rayfarm::worker {
 
@@ -28,6 +29,7 @@ bool ResultChannel::TryReceive(uint64_t* generation, zmq::message_t* envelope) {
         return false;
     }
     if (!count) return false;
+    util::HandOffAcquire(this);
     // Only our own render threads write here: a bad shape is a bug, not hostile input.
     RAYFARM_CHECK(parts.size() == 2 && parts[0].size() == sizeof(uint64_t));
     std::memcpy(generation, parts[0].data(), sizeof *generation);
@@ -35,15 +37,16 @@ bool ResultChannel::TryReceive(uint64_t* generation, zmq::message_t* envelope) {
     return true;
 }
 
-ResultSender::ResultSender(zmq::context_t& context, const std::string& address)
-    : push_(context, zmq::socket_type::push) {
+ResultSender::ResultSender(zmq::context_t& context, const ResultChannel& channel)
+    : push_(context, zmq::socket_type::push), channel_(channel) {
     push_.set(zmq::sockopt::linger, 0);
-    push_.connect(address);
+    push_.connect(channel.address());
 }
 
 void ResultSender::Send(uint64_t generation, const proto::Envelope& envelope) {
     zmq::message_t frame(envelope.ByteSizeLong());
     envelope.SerializeToArray(frame.data(), int(frame.size()));
+    util::HandOffRelease(&channel_);
     push_.send(zmq::buffer(&generation, sizeof generation), zmq::send_flags::sndmore);
     push_.send(frame, zmq::send_flags::none);
 }

@@ -30,12 +30,13 @@ private:
 // A render thread's end of the channel; create it on the thread that sends.
 class ResultSender {
 public:
-    ResultSender(zmq::context_t& context, const std::string& address);
+    ResultSender(zmq::context_t& context, const ResultChannel& channel);
 
     void Send(uint64_t generation, const proto::Envelope& envelope);
 
 private:
     zmq::socket_t push_;
+    const ResultChannel& channel_;  // names the hand-off to ThreadSanitizer (util/sanitizer.h)
 };
 
 }  // namespace rayfarm::worker

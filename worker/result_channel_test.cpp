@@ -21,8 +21,7 @@ TEST(ResultChannelTest, CarriesAnAnswerAndItsGenerationFromAnotherThread) {
 
     proto::Envelope sent;
     sent.mutable_tile_failed()->set_message("cancelled");
-    std::thread sender(
-        [&] { ResultSender(context, channel.address()).Send(0x1234567890ull, sent); });
+    std::thread sender([&] { ResultSender(context, channel).Send(0x1234567890ull, sent); });
     sender.join();
 
     ASSERT_TRUE(WaitForAnswer(channel));

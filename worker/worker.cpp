@@ -471,9 +471,8 @@ void Worker::StartThreads() {
     for (int i = 0; i < std::max(1, options_.threads); ++i) {
         // The thread creates its own end of the result channel: a ZeroMQ socket stays on the
         // thread that made it.
-        threads_.emplace_back([this, hooks, i] {
-            RenderThread(queue_, context_, results_.address(), hooks, i).Run();
-        });
+        threads_.emplace_back(
+            [this, hooks, i] { RenderThread(queue_, context_, results_, hooks, i).Run(); });
     }
 }
 

@@ -18,3 +18,34 @@
 #define RAYFARM_ADDRESS_SANITIZER 1
 #endif
 #endif
+
+#ifdef RAYFARM_THREAD_SANITIZER
+#include <sanitizer/tsan_interface.h>
+#endif
+
+namespace rayfarm::util {
+
+// A hand-off between threads that ThreadSanitizer cannot see: Debian's libzmq is not
+// instrumented, so a message passed from one of our threads to another over an inproc socket
+// carries no happens-before, and the receiver's reads of what the sender wrote (the message's
+// bytes, and what the sender wrote before it sent) look like races. The sender calls
+// HandOffRelease(key) before it sends, the receiver HandOffAcquire(key) once it has received;
+// `key` is any address both ends share (the channel). The ordering is the one libzmq's queue
+// gives; this only shows it to TSan.
+inline void HandOffRelease(const void* key) {
+#ifdef RAYFARM_THREAD_SANITIZER
+    __tsan_release(const_cast<void*>(key));
+#else
+    (void)key;
+#endif
+}
+
+inline void HandOffAcquire(const void* key) {
+#ifdef RAYFARM_THREAD_SANITIZER
+    __tsan_acquire(const_cast<void*>(key));
+#else
+    (void)key;
+#endif
+}
+
+}  // namespace rayfarm::util
