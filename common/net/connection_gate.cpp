@@ -11,6 +11,8 @@
 #include <vector>
 #include <zmq_addon.hpp>
 
+#include "common/util/sanitizer.h"
+
 namespace rayfarm::net {
 namespace {
 
@@ -29,6 +31,7 @@ std::string MonitorEndpoint() {
 // The inode of the socket on `fd`; 0 when `fd` holds no socket (its connection is gone).
 ino_t SocketInode(int fd) {
     struct stat file {};
+    const util::ForeignDescriptorScope libzmqs;
     if (::fstat(fd, &file) != 0 || !S_ISSOCK(file.st_mode)) return 0;
     return file.st_ino;
 }
@@ -148,6 +151,7 @@ bool ConnectionGate::Close(int fd, const Newcomer& newcomer) {
     const ino_t inode = SocketInode(fd);
     if (inode == 0 || inode != newcomer.inode) return false;  // gone: its news is on the way
     closed_.insert(fd);
+    const util::ForeignDescriptorScope libzmqs;
     ::shutdown(fd, SHUT_RDWR);
     return true;
 }

@@ -21,6 +21,11 @@
 
 #ifdef RAYFARM_THREAD_SANITIZER
 #include <sanitizer/tsan_interface.h>
+// The dynamic annotations the TSan run-time exports (it ships no header for them).
+extern "C" void AnnotateIgnoreReadsBegin(const char* file, int line);
+extern "C" void AnnotateIgnoreReadsEnd(const char* file, int line);
+extern "C" void AnnotateIgnoreWritesBegin(const char* file, int line);
+extern "C" void AnnotateIgnoreWritesEnd(const char* file, int line);
 #endif
 
 namespace rayfarm::util {
@@ -47,5 +52,30 @@ inline void HandOffAcquire(const void* key) {
     (void)key;
 #endif
 }
+
+// A system call on a descriptor that libzmq opened and closes (a connection the ConnectionGate
+// probes): TSan does not see libzmq's side of its life, so once libzmq has closed it and one of
+// our threads has opened something else under the same number, it takes the two for one
+// descriptor and reports our call and that thread's close as a race (and TSan 14 crashes
+// reporting it: a descriptor with no known creator). Our code checks the socket's inode before
+// it acts, so a number reused by then is not cut. Within this scope TSan records none of the
+// thread's accesses: keep it to the system calls.
+class ForeignDescriptorScope {
+public:
+    ForeignDescriptorScope() {
+#ifdef RAYFARM_THREAD_SANITIZER
+        AnnotateIgnoreReadsBegin(__FILE__, __LINE__);
+        AnnotateIgnoreWritesBegin(__FILE__, __LINE__);
+#endif
+    }
+    ~ForeignDescriptorScope() {
+#ifdef RAYFARM_THREAD_SANITIZER
+        AnnotateIgnoreWritesEnd(__FILE__, __LINE__);
+        AnnotateIgnoreReadsEnd(__FILE__, __LINE__);
+#endif
+    }
+    ForeignDescriptorScope(const ForeignDescriptorScope&) = delete;
+    ForeignDescriptorScope& operator=(const ForeignDescriptorScope&) = delete;
+};
 
 }  // namespace rayfarm::util
