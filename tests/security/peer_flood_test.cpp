@@ -30,6 +30,7 @@
 #include "common/farm/message_size.h"
 #include "common/farm/protocol.h"
 #include "common/net/framing.h"
+#include "common/util/sanitizer.h"
 #include "common/util/stopwatch.h"
 #include "tests/farm_test_util.h"
 
@@ -39,6 +40,15 @@ namespace {
 std::string RayfarmBinary() { return std::string(RAYFARM_BIN_DIR) + "/rayfarm"; }
 // util-linux's, in every Debian: runs a program under the resource limits it is given.
 constexpr const char* kPrlimit = "/usr/bin/prlimit";
+
+// Under ThreadSanitizer (make tsan) each byte the coordinator touches has shadow memory beside
+// it, several times its size, so its peak measures TSan rather than the bound; the floods still
+// run there, for the races, and the image must still be the same.
+#ifdef RAYFARM_THREAD_SANITIZER
+constexpr bool kPeakMemoryIsTheProgram = false;
+#else
+constexpr bool kPeakMemoryIsTheProgram = true;
+#endif
 
 // The render every test attacks: slow enough (a delay after each tile) that the floods hit it
 // mid-render and the 5 s hello deadline passes during it.
@@ -337,6 +347,7 @@ protected:
 
     static void ExpectSurvived(const Attacked& attacked, uint64_t extraMiB) {
         EXPECT_EQ(attacked.exitStatus, 0) << "100: the image differs\n" << attacked.log;
+        if (!kPeakMemoryIsTheProgram) return;
         EXPECT_LT(attacked.peakKiB, unattacked_->peakKiB + extraMiB * 1024)
             << "unattacked: " << unattacked_->peakKiB << " KiB\n"
             << attacked.log;
