@@ -46,18 +46,35 @@ fuzz: fuzz-build
 	cd $(FUZZ_BUILD) && FUZZ_SECONDS=$(FUZZ_SECONDS) ctest -L fuzz --output-on-failure -V \
 	    --timeout $$(( $(FUZZ_SECONDS) + 600 ))
 
-# ThreadSanitizer over the render and farm tests (the worker binary they start is
-# instrumented too). libzmq is not instrumented, so its I/O thread's hand-offs are
-# suppressed, and nothing else (tests/tsan/libzmq.supp); any other report fails.
+# ThreadSanitizer (tests/tsan/README.md): every test binary that starts threads, or starts the
+# worker, which is built instrumented too (the tests run $(TSAN_BUILD)/bin/rayfarm-worker), in a
+# build folder of its own. libzmq and libsodium are not instrumented, so what TSan cannot see of
+# them is suppressed, and nothing else (tests/tsan/libzmq.supp). A report stops the process
+# that found it; reports go to $(TSAN_BUILD)/tsan-reports/, whichever process wrote them (a
+# worker's stderr is often a test's file), and any report fails the target. Not part of make
+# test: the build and the run take tens of minutes on 2 cores.
 TSAN_BUILD ?= build-tsan
-TSAN_TESTS ?= render_test net_test farm_test farm_integration_test
+TSAN_TESTS ?= render_test scene_test net_test worker_test coordinator_test journal_test \
+              service_test api_test farm_integration_test farm_service_test security_test
+TSAN_REPORTS = $(abspath $(TSAN_BUILD))/tsan-reports
 tsan: deps
 	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
 	    -DCMAKE_CXX_COMPILER=$(SANITIZER_CXX) -DRAYFARM_SANITIZE=thread $(CMAKE_FLAGS)
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TESTS) rayfarm-worker
+	rm -rf $(TSAN_REPORTS) && mkdir -p $(TSAN_REPORTS)
 	export TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan/libzmq.supp halt_on_error=1 \
-	    second_deadlock_stack=1"; \
-	for t in $(TSAN_TESTS); do echo "== $$t"; $(TSAN_BUILD)/tests/$$t || exit 1; done
+	    exitcode=66 second_deadlock_stack=1 log_path=$(TSAN_REPORTS)/report"; \
+	failed=""; \
+	for t in $(TSAN_TESTS); do \
+	    echo "== $$t"; start=$$(date +%s); \
+	    $(TSAN_BUILD)/tests/$$t || failed="$$failed $$t"; \
+	    if ls $(TSAN_REPORTS)/report.* > /dev/null 2>&1; then \
+	        cat $(TSAN_REPORTS)/report.*; mkdir -p $(TSAN_REPORTS)/$$t; \
+	        mv $(TSAN_REPORTS)/report.* $(TSAN_REPORTS)/$$t/; failed="$$failed $$t(reports)"; \
+	    fi; \
+	    echo "== $$t: $$(( $$(date +%s) - start )) s"; \
+	done; \
+	[ -z "$$failed" ] || { echo "make tsan failed:$$failed"; exit 1; }
 
 # clang-tidy over every non-test source of ours, with the checks of .clang-tidy; fails on a
 # warning. Slow (minutes on 2 cores), so not part of make test.
