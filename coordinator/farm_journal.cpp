@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/farm/convert.h"
+#include "common/util/check.h"
 
 namespace rayfarm::coordinator {
 
@@ -38,8 +39,16 @@ Expected<ReplayedTiles> ReplayJournal(const std::string& path, const JournalCont
     if (contents.header.settings != expected.settings) {
         return Status::Error(path + ": the journal is of other render settings" + fresh);
     }
+    // Two passes: the first checks every record and finds each tile's last result not
+    // discarded after it, the second adds only those. So the assembler never has to take a
+    // tile back out (which would make it keep every partial: Assembler::Removal).
     ReplayedTiles replayed;
     replayed.droppedBytes = contents.droppedBytes;
+    std::vector<size_t> lastRecord(size_t(assembler.tileCount()), 0);
+    std::vector<bool> inImage(size_t(assembler.tileCount()));
+    for (int index = 0; index < assembler.tileCount(); ++index) {
+        inImage[size_t(index)] = assembler.HasTile(index);
+    }
     for (size_t i = 0; i < contents.records.size(); ++i) {
         const std::string where = path + ": record " + std::to_string(i + 1) + ": ";
         proto::JournalRecord record;
@@ -49,28 +58,35 @@ Expected<ReplayedTiles> ReplayJournal(const std::string& path, const JournalCont
         }
         if (record.has_discard()) {
             const int index = record.discard().tile_index();
-            if (index < 0 || index >= assembler.tileCount() || !assembler.HasTile(index)) {
+            if (index < 0 || index >= assembler.tileCount() || !inImage[size_t(index)]) {
                 return Status::Error(where + "discards tile " + std::to_string(index) +
                                      ", which is not in the image" + fresh);
             }
-            assembler.Remove(index);
+            inImage[size_t(index)] = false;
             std::erase(replayed.tileIndices, index);
             continue;
         }
         Expected<render::TileResult> result = farm::FromProto(record.tile());
         if (!result.ok()) return Status::Error(where + result.status().message() + fresh);
-        // The coordinator journals a tile once, when it first enters the image; a repeat
-        // means the file is not what this coordinator wrote.
-        bool accepted = false;
-        if (Status s = assembler.Add(*result, &accepted); !s.ok()) {
+        if (Status s = assembler.CheckShape(*result); !s.ok()) {
             return Status::Error(where + s.message() + fresh);
         }
+        // The coordinator journals a tile once, when it first enters the image; a repeat
+        // means the file is not what this coordinator wrote.
         const int index = result->tileIndex;
-        if (!accepted) {
+        if (inImage[size_t(index)]) {
             return Status::Error(where + "tile " + std::to_string(index) + " a second time" +
                                  fresh);
         }
+        inImage[size_t(index)] = true;
+        lastRecord[size_t(index)] = i;
         replayed.tileIndices.push_back(index);
+    }
+    for (const int index : replayed.tileIndices) {
+        proto::JournalRecord record;
+        RAYFARM_CHECK(record.ParseFromString(contents.records[lastRecord[size_t(index)]]));
+        Expected<render::TileResult> result = farm::FromProto(record.tile());
+        RAYFARM_CHECK(result.ok() && assembler.Add(*result).ok());  // checked in the first pass
     }
     return replayed;
 }

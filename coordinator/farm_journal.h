@@ -39,8 +39,9 @@ struct ReplayedTiles {
 // Feeds every journalled tile result into `assembler`. Errors (the render must not resume
 // from this journal; each names `path` and says what to do): a header of another scene or
 // other settings; a record that is not a tile result or a discard, does not fit the
-// assembler's layout, repeats a tile still in the image, or discards one not in it. The assembler
-// may hold some of the tiles when it errors.
+// assembler's layout, repeats a tile still in the image, or discards one not in it. Only the
+// tiles still in the image at the journal's end are added (never one to be taken out again),
+// and none when it errors.
 Expected<ReplayedTiles> ReplayJournal(const std::string& path, const JournalContents& contents,
                                       const JournalHeader& expected, render::Assembler& assembler);
 

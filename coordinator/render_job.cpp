@@ -19,7 +19,11 @@ RenderJob::RenderJob(std::shared_ptr<const farm::SceneBundle> sharedBundle,
       renderId(id),
       filter(jobSettings.filter, jobSettings.samplesPerAxis, jobSettings.filterSigma),
       layout(jobSettings, filter),
-      assembler(layout, filter),
+      // Only verification takes tiles back out (a liar's); without it the assembler drops
+      // each band pixel's partials once it is finished.
+      assembler(layout, filter,
+                rules.verifyFraction > 0 ? render::Assembler::Removal::kAllowed
+                                         : render::Assembler::Removal::kNever),
       book(board.Add(id, layout.tileCount(), rules, priority)),
       ownRenderer(bundle, jobSettings) {
     book.SetDealOrder(render::SpreadTileOrder(layout.tilesX(), layout.tilesY()));

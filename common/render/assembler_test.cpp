@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/render/reconstruction.h"
+#include "common/render/tile_order.h"
 
 namespace rayfarm::render {
 namespace {
@@ -44,38 +46,63 @@ protected:
     const Filter filter_{FilterKind::kGaussian, 4, 0.5f};
 };
 
-// Tiles in any order give every pixel, band pixels included, the very bits of the pixel
-// reconstructed from the whole frame's samples at once.
+// The orders tiles may arrive in: spread (as dealt), reversed and rotated, and row by row.
+std::vector<std::vector<int>> Orders(const FrameLayout& layout) {
+    std::vector<int> rows(size_t(layout.tileCount()));
+    for (int i = 0; i < layout.tileCount(); ++i) rows[size_t(i)] = i;
+    std::vector<int> mixed = rows;
+    std::reverse(mixed.begin(), mixed.end());
+    std::rotate(mixed.begin(), mixed.begin() + mixed.size() / 2, mixed.end());
+    return {SpreadTileOrder(layout.tilesX(), layout.tilesY()), mixed, rows};
+}
+
+// Tiles in any order give every pixel of the window, band pixels included, the very bits of
+// the pixel reconstructed from the whole frame's samples at once: for tiles of one and two
+// pixels (all edge, no middle), tiles that do not divide the frame, crops, and whether or not
+// the assembler keeps its partials for Remove.
 TEST_F(AssemblerTest, AnyOrderGivesThePixelsOfTheWholeFrame) {
     const int width = 13, height = 10;
-    for (const int tileSize : {3, 5, 16}) {
-        const FrameLayout layout(width, height, tileSize, filter_);
-        std::vector<int> order(size_t(layout.tileCount()));
-        for (int i = 0; i < layout.tileCount(); ++i) order[size_t(i)] = i;
-        std::reverse(order.begin(), order.end());
-        std::rotate(order.begin(), order.begin() + order.size() / 2, order.end());
-        Assembler assembler(layout, filter_);
-        uint64_t cameraRays = 0;
-        for (const int tile : order) {
-            EXPECT_FALSE(assembler.Complete());
-            const TileResult result = ResultOf(layout, filter_, tile);
-            cameraRays += result.rays.camera;
-            bool accepted = false;
-            ASSERT_TRUE(assembler.Add(result, &accepted).ok());
-            EXPECT_TRUE(accepted);
-            EXPECT_TRUE(assembler.HasTile(tile));
-        }
-        ASSERT_TRUE(assembler.Complete());
-        EXPECT_EQ(assembler.tilesDone(), layout.tileCount());
-        EXPECT_EQ(assembler.rays().camera, cameraRays);
-        const image::Image image = assembler.Finish();
-        ASSERT_EQ(image.width, width);
-        ASSERT_EQ(image.height, height);
-        for (int y = 0; y < height; ++y) {
-            for (int x = 0; x < width; ++x) {
-                const Color whole = ReconstructPixel(filter_, x, y, width, height, SampleAt);
-                ASSERT_EQ(image.at(x, y), whole)
-                    << "tile size " << tileSize << " pixel " << x << "," << y;
+    const std::vector<std::optional<CropWindow>> crops = {
+        std::nullopt, CropWindow{2, 3, 11, 9}, CropWindow{0, 4, 13, 5}, CropWindow{6, 0, 7, 10}};
+    for (const std::optional<CropWindow>& crop : crops) {
+        for (const int tileSize : {1, 2, 3, 5, 16}) {
+            RenderSettings settings;
+            settings.width = width;
+            settings.height = height;
+            settings.tileSize = tileSize;
+            settings.crop = crop;
+            const FrameLayout layout(settings, filter_);
+            const TileRect& window = layout.window();
+            for (const std::vector<int>& order : Orders(layout)) {
+                for (const auto removal :
+                     {Assembler::Removal::kNever, Assembler::Removal::kAllowed}) {
+                    Assembler assembler(layout, filter_, removal);
+                    uint64_t cameraRays = 0;
+                    for (const int tile : order) {
+                        EXPECT_FALSE(assembler.Complete());
+                        const TileResult result = ResultOf(layout, filter_, tile);
+                        cameraRays += result.rays.camera;
+                        bool accepted = false;
+                        ASSERT_TRUE(assembler.Add(result, &accepted).ok());
+                        EXPECT_TRUE(accepted);
+                        EXPECT_TRUE(assembler.HasTile(tile));
+                    }
+                    ASSERT_TRUE(assembler.Complete());
+                    EXPECT_EQ(assembler.tilesDone(), layout.tileCount());
+                    EXPECT_EQ(assembler.rays().camera, cameraRays);
+                    const image::Image image = assembler.Finish();
+                    ASSERT_EQ(image.width, window.width());
+                    ASSERT_EQ(image.height, window.height());
+                    for (int y = window.y0; y < window.y1; ++y) {
+                        for (int x = window.x0; x < window.x1; ++x) {
+                            const Color whole =
+                                ReconstructPixel(filter_, x, y, width, height, SampleAt);
+                            ASSERT_EQ(image.at(x - window.x0, y - window.y0), whole)
+                                << "tile size " << tileSize << " pixel " << x << "," << y
+                                << (crop ? " crop " + crop->ToText() : "");
+                        }
+                    }
+                }
             }
         }
     }
@@ -103,7 +130,7 @@ TEST_F(AssemblerTest, ADuplicateTileIsIgnored) {
 TEST_F(AssemblerTest, ARemovedTileLeavesNoTraceOnceSentAgain) {
     const FrameLayout layout(13, 10, 4, filter_);
     Assembler honest(layout, filter_);
-    Assembler lied(layout, filter_);
+    Assembler lied(layout, filter_, Assembler::Removal::kAllowed);
     for (int tile = 0; tile < layout.tileCount(); ++tile) {
         ASSERT_TRUE(honest.Add(ResultOf(layout, filter_, tile)).ok());
         TileResult lie = ResultOf(layout, filter_, tile);
@@ -177,6 +204,72 @@ TEST_F(AssemblerTest, PreviewShowsArrivedTilesAndPendingElsewhere) {
     EXPECT_EQ(preview.at(3, 0), whole(3, 0));  // band, both its tiles in
     EXPECT_NE(preview.at(3, 3), whole(3, 3));  // band, tile 3's partial missing
     EXPECT_FALSE(assembler.Complete());
+}
+
+// What a preview shows at every pixel of the window while only the tiles `in` have arrived:
+// `pending` in the others; a band pixel, the partials its arrived neighbour pixels give, in
+// k order, over the whole weight.
+Color PreviewPixel(const FrameLayout& layout, const Filter& filter, const std::vector<bool>& in,
+                   Color pending, int x, int y) {
+    const int w = layout.width(), h = layout.height();
+    const int tile = layout.TileIndexOf(x, y);
+    if (!in[size_t(tile)]) return pending;
+    if (layout.IsInterior(layout.Tile(tile), x, y)) {
+        return ReconstructPixel(filter, x, y, w, h, SampleAt);
+    }
+    Color sum(0.0f);
+    for (int k = 0; k < kNeighbourhood; ++k) {
+        const int qx = x + NeighbourDx(k), qy = y + NeighbourDy(k);
+        if (qx < 0 || qy < 0 || qx >= w || qy >= h || !in[size_t(layout.TileIndexOf(qx, qy))]) {
+            continue;
+        }
+        sum += PartialSum(filter, x, y, qx, qy, SampleAt);
+    }
+    return sum / WeightSum(filter, x, y, w, h);
+}
+
+// At every step of a render, and after a tile is taken out, the preview shows exactly that,
+// whichever band pixels are finished already and whether or not the partials are kept.
+TEST_F(AssemblerTest, EveryPreviewShowsWhatHasArrived) {
+    const Color pending(-1.0f);
+    for (const std::optional<CropWindow> crop :
+         {std::optional<CropWindow>(), std::optional<CropWindow>(CropWindow{1, 2, 12, 9})}) {
+        for (const int tileSize : {2, 3, 4}) {
+            RenderSettings settings;
+            settings.width = 13;
+            settings.height = 10;
+            settings.tileSize = tileSize;
+            settings.crop = crop;
+            const FrameLayout layout(settings, filter_);
+            const TileRect& window = layout.window();
+            for (const auto removal : {Assembler::Removal::kNever, Assembler::Removal::kAllowed}) {
+                Assembler assembler(layout, filter_, removal);
+                std::vector<bool> in(size_t(layout.tileCount()), false);
+                const auto expectPreview = [&](const std::string& when) {
+                    const image::Image preview = assembler.Preview(pending);
+                    for (int y = window.y0; y < window.y1; ++y) {
+                        for (int x = window.x0; x < window.x1; ++x) {
+                            ASSERT_EQ(preview.at(x - window.x0, y - window.y0),
+                                      PreviewPixel(layout, filter_, in, pending, x, y))
+                                << when << ", tile size " << tileSize << ", pixel " << x << ","
+                                << y;
+                        }
+                    }
+                };
+                for (const int tile : SpreadTileOrder(layout.tilesX(), layout.tilesY())) {
+                    ASSERT_TRUE(assembler.Add(ResultOf(layout, filter_, tile)).ok());
+                    in[size_t(tile)] = true;
+                    expectPreview("after tile " + std::to_string(tile));
+                }
+                if (removal == Assembler::Removal::kNever) continue;
+                const int middle =
+                    layout.TileIndexOf((window.x0 + window.x1) / 2, (window.y0 + window.y1) / 2);
+                assembler.Remove(middle);
+                in[size_t(middle)] = false;
+                expectPreview("without tile " + std::to_string(middle));
+            }
+        }
+    }
 }
 
 }  // namespace
