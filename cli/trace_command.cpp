@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/render_setting_flags.h"
+#include "cli/scene_flags.h"
 #include "cli/scene_input.h"
 #include "common/render/pixel_trace.h"
 #include "common/scene/load_scene.h"
