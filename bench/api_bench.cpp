@@ -37,7 +37,7 @@ std::string FillStore(service::JobStore& store, int jobs, const render::RenderSe
     // A scene of one file (a bundle with assets is checked the same way, blob by blob).
     const std::string scene =
         ReadFile(std::string(RAYFARM_SOURCE_DIR) + "/scenes/features/soft_shadows.sdl");
-    const std::string hash = service::BlobHash(scene);
+    std::string hash = service::BlobHash(scene);
     if (!store.PutBlob(scene).ok()) return {};
     service::NewJob job;
     job.owner = "bench";
