@@ -3,6 +3,8 @@
 #include <png.h>
 #include <zlib.h>
 
+#include <glm/gtc/type_ptr.hpp>
+
 #include <cctype>
 #include <cerrno>
 #include <csetjmp>
@@ -32,7 +34,9 @@ struct PngJob {
     std::FILE* file;
     png_uint_32 width;
     png_uint_32 height;
-    const png_byte* rgb;  // height rows of width * 3 bytes, top row first
+    const float* rgb;  // height rows of width * 3 linear floats, top row first
+    Transfer transfer;
+    png_byte* row;  // width * 3 bytes: one row encoded at a time, not a copy of the frame
     bool srgb;
     png_text* texts;
     int textCount;
@@ -107,7 +111,11 @@ bool WritePngFile(PngJob* job) {
     if (job->textCount > 0) png_set_text(png, info, job->texts, job->textCount);
     png_write_info(png, info);
     const size_t rowBytes = size_t(job->width) * 3;
-    for (png_uint_32 y = 0; y < job->height; ++y) png_write_row(png, job->rgb + y * rowBytes);
+    for (png_uint_32 y = 0; y < job->height; ++y) {
+        const float* linear = job->rgb + y * rowBytes;
+        for (size_t i = 0; i < rowBytes; ++i) job->row[i] = EncodeUint8(linear[i], job->transfer);
+        png_write_row(png, job->row);
+    }
     png_write_end(png, info);
     png_destroy_write_struct(&png, &info);
     return true;
@@ -172,12 +180,7 @@ Status WritePng(const std::string& path, const Image& image, const WriteOptions&
     // WriteImage) cannot leave a temporary file behind.
     std::vector<png_text> texts;
     RAYFARM_RETURN_IF_ERROR(PngTexts(options.metadata, prefix, texts));
-    std::vector<png_byte> rgb(image.pixels.size() * 3);
-    for (size_t i = 0; i < image.pixels.size(); ++i) {
-        for (int c = 0; c < 3; ++c) {
-            rgb[i * 3 + c] = EncodeUint8(image.pixels[i][c], options.transfer);
-        }
-    }
+    std::vector<png_byte> row(size_t(image.width) * 3);
     const std::string temporary = TemporaryPathFor(path);
 
     // "x": never reuse an existing file (a stale temporary, a planted link); "e": close on
@@ -191,7 +194,9 @@ Status WritePng(const std::string& path, const Image& image, const WriteOptions&
     job.file = file;
     job.width = png_uint_32(image.width);
     job.height = png_uint_32(image.height);
-    job.rgb = rgb.data();
+    job.rgb = image.pixels.empty() ? nullptr : glm::value_ptr(image.pixels.front());
+    job.transfer = options.transfer;
+    job.row = row.data();
     job.srgb = options.transfer == Transfer::kSrgb;
     job.texts = texts.data();
     job.textCount = int(texts.size());

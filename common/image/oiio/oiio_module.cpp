@@ -72,7 +72,8 @@ struct WriteRequest {
     size_t count = 0;
 };
 
-// The samples in the file's storage, in buffers that live as long as the write.
+// The samples in the file's storage: in buffers that live as long as the write, or the
+// caller's floats where the file takes them as they are.
 struct EncodedSamples {
     OIIO::TypeDesc type;
     std::vector<uint8_t> bytes8;
@@ -105,14 +106,18 @@ EncodedSamples Encode(const WriteRequest& request, Storage storage, bool openExr
             break;
         case Storage::kFloat:
             out.type = OIIO::TypeDesc::FLOAT;  // not HALF: round trips must be exact
+            // OpenEXR stores NaN and infinity as they are, so it takes the caller's floats
+            // without a copy (a frame's worth of memory at the end of a render); RGBE (and
+            // PFM readers) cannot represent them or negatives, so those formats get the
+            // nearest storable value.
+            if (openExr) {
+                out.data = rgb;
+                break;
+            }
             out.floats.assign(rgb, rgb + values);
-            // OpenEXR stores NaN and infinity as they are; RGBE (and PFM readers) cannot
-            // represent them or negatives, so those formats get the nearest storable value.
-            if (!openExr) {
-                for (float& f : out.floats) {
-                    if (std::isnan(f) || f < 0) f = 0;
-                    f = std::min(f, std::numeric_limits<float>::max());
-                }
+            for (float& f : out.floats) {
+                if (std::isnan(f) || f < 0) f = 0;
+                f = std::min(f, std::numeric_limits<float>::max());
             }
             out.data = out.floats.data();
             break;
