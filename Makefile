@@ -54,8 +54,9 @@ fuzz: fuzz-build
 # worker's stderr is often a test's file), and any report fails the target. Not part of make
 # test: the build and the run take tens of minutes on 2 cores.
 TSAN_BUILD ?= build-tsan
-TSAN_TESTS ?= render_test scene_test net_test worker_test coordinator_test journal_test \
-              service_test api_test farm_integration_test farm_service_test security_test
+TSAN_TESTS ?= util_test render_test scene_test net_test worker_test coordinator_test \
+              journal_test service_test api_test farm_integration_test farm_service_test \
+              security_test
 TSAN_REPORTS = $(abspath $(TSAN_BUILD))/tsan-reports
 tsan: deps
 	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
