@@ -62,13 +62,13 @@ inline void HandOffAcquire(const void* key) {
 // thread's accesses: keep it to the system calls.
 class ForeignDescriptorScope {
 public:
-    ForeignDescriptorScope() {
+    ForeignDescriptorScope() {  // NOLINT(modernize-use-equals-default): empty without TSan
 #ifdef RAYFARM_THREAD_SANITIZER
         AnnotateIgnoreReadsBegin(__FILE__, __LINE__);
         AnnotateIgnoreWritesBegin(__FILE__, __LINE__);
 #endif
     }
-    ~ForeignDescriptorScope() {
+    ~ForeignDescriptorScope() {  // NOLINT(modernize-use-equals-default): empty without TSan
 #ifdef RAYFARM_THREAD_SANITIZER
         AnnotateIgnoreWritesEnd(__FILE__, __LINE__);
         AnnotateIgnoreReadsEnd(__FILE__, __LINE__);
