@@ -111,6 +111,15 @@ REPEATS ?= 3
 bench-farm: build
 	REPEATS=$(REPEATS) BUILD=$(BUILD) bash bench/farm.sh
 
+# The coordinator's peak memory on an 8K farm render (bench/coordinator_memory.py): the VmHWM
+# of the coordinator process alone, over the float RGB frame (issue 16: at most 2x).
+# MEMORY_FLAGS passes options, e.g. MEMORY_FLAGS="--spp 2 --format exr".
+MEMORY_FLAGS ?=
+.PHONY: bench-memory
+bench-memory: configure
+	cmake --build $(BUILD) -j $(JOBS) --target rayfarm rayfarm-worker
+	BUILD=$(BUILD) python3 bench/coordinator_memory.py $(MEMORY_FLAGS)
+
 # The service's measures on this machine (bench/service.py): jobs/s accepted, restart to
 # resume with 100 jobs queued, the coordinator's CPU per tile with and without the store.
 RUNS ?= 5
