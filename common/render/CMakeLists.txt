@@ -7,4 +7,5 @@ rayfarm_add_library(render DEPS rayfarm::settings rayfarm::image rayfarm::util r
 # buy 2-7% on the SPD scenes (bench/NOTES.md, change 28). The rest of the project keeps -O2.
 # At -O3, GCC 12 warns falsely of overlapping copies inside libstdc++'s string concatenation
 # (-Wrestrict, with sizes near 2^63), so that warning is off here.
-target_compile_options(rayfarm_render PRIVATE $<$<CONFIG:Release>:-O3 -fno-math-errno -Wno-restrict>)
+target_compile_options(rayfarm_render PRIVATE $<$<CONFIG:Release>:-O3 -fno-math-errno>
+                       $<$<AND:$<CONFIG:Release>,$<CXX_COMPILER_ID:GNU>>:-Wno-restrict>)

@@ -441,9 +441,9 @@ TEST_F(PeerFloodTest, ConnectionsStalledInAHugeFrameAreCutAtItsHeader) {
 // second (256 at all) and none longer than the hello deadline, so the coordinator holds a few
 // megabytes at most.
 TEST_F(PeerFloodTest, HundredsStalledJustUnderTheCapAreBoundedByTheGate) {
-    const uint64_t frame = farm::kWorkerMessageOverheadBytes / 2;
+    constexpr uint64_t frame = farm::kWorkerMessageOverheadBytes / 2;
     const Attacked attacked = RenderUnder(
-        [frame](const std::string& endpoint, const std::atomic<bool>& over) {
+        [](const std::string& endpoint, const std::atomic<bool>& over) {
             const std::string path = endpoint.substr(std::strlen("ipc://"));
             std::vector<std::unique_ptr<RawZmtpPeer>> peers;
             for (int i = 0; i < 300 && !over; ++i) {
