@@ -552,6 +552,9 @@ void HttpApi::Impl::Health(httplib::Response& res) {
     ReplyJson(res, 200, {{"status", "ok"}, {"secondsSinceTick", since}});
 }
 
+// The table of every path the server answers, one registration a route (the handlers are
+// the methods above): long, but read whole it is the API at a glance, and cut up it would hide
+// which paths exist.
 void HttpApi::Impl::Routes() {
     server.set_pre_routing_handler(
         [this](const httplib::Request& req, httplib::Response& res) { return Admit(req, res); });
