@@ -9,9 +9,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # The Slurm test (tests/slurm/) starts the daemons and drives them with the client commands; the
-# dashboard's browser test (tests/web/) drives Chromium through chromedriver from Python.
+# dashboard's browser test (tests/web/) drives Chromium through chromedriver from Python; the
+# network-namespace tests (tests/netns/) build their network with ip and tc and drop packets with nft.
 commands=(bash sh make cmake ninja c++ clang++-14 clang-format-14 pkg-config protoc readelf gnuplot idiff sqlite3
           munged slurmctld slurmd sbatch srun sinfo squeue scontrol scancel chromium chromedriver python3
+          ip tc nft
           "$@")
 
 mapfile -t listed < <(bash deploy/install-deps.sh --list)
@@ -30,7 +32,7 @@ for c in "${commands[@]}"; do
     # dpkg knows a file by the path its package installed: with /bin merged into /usr/bin, or
     # through an alternatives link, that is not always the path found on PATH.
     owner=""
-    for candidate in "$path" "$(readlink -f "$path")" "/bin/$c" "/usr/bin/$c"; do
+    for candidate in "$path" "$(readlink -f "$path")" "/bin/$c" "/usr/bin/$c" "/sbin/$c" "/usr/sbin/$c"; do
         owner=$(dpkg -S "$candidate" 2>/dev/null | grep -v "^diversion" | head -n 1) && [ -n "$owner" ] && break
     done
     package=${owner%%:*}

@@ -29,6 +29,7 @@ packages=(
     slurmctld slurmd slurm-client munge    # a one-node Slurm the deploy test starts (deploy/slurm/)
     chromium chromium-driver python3       # the dashboard's browser test (web/, ctest -L web)
     python3-yaml                           # the deploy/k8s/ check (clang-tidy-14 pulls it in too)
+    iproute2 nftables                      # the network-namespace tests (tests/netns/): links, loss
 )
 
 if [ "${1:-}" = "--list" ]; then

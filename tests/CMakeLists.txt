@@ -103,11 +103,11 @@ if(chaos_test_sources)
 endif()
 
 # The farm across network namespaces (tests/netns/): a coordinator and two workers on a virtual
-# switch, with a slowed, a cut and a stuck worker's link; each must give the single-process
+# switch, with a slowed, a lossy, a cut and a stuck worker's link; each must give the single-process
 # image and prints its recovery times. They need root and iproute2 and skip, saying why, without
 # them (exit 77), as the netem scenario does on a kernel without sch_netem. One at a time: their
 # recovery times are what they measure.
-foreach(scenario plain netem slow_link cut_link stuck_worker)
+foreach(scenario plain netem slow_link lossy_link cut_link stuck_worker)
     add_test(NAME netns_${scenario}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/farm_netns_test.sh ${scenario}
                      $<TARGET_FILE:rayfarm> $<TARGET_FILE:rayfarm-worker>

@@ -8,6 +8,8 @@
 #                 where the kernel has no sch_netem)
 #   slow_link     one worker's link rate-limited by tbf (a third of what its results need):
 #                 the slow link a kernel without netem can still make
+#   lossy_link    5% of the packets on one worker's link dropped at random, both ways, by an
+#                 nftables rule in its namespace: the loss a kernel without netem can still make
 #   cut_link      one worker's link unplugged at the switch mid-render, plugged back 6 s later
 #   stuck_worker  SIGSTOP of one worker mid-render, SIGCONT 7 s later
 # The recovery times (from the fault to the coordinator dealing the worker's tiles elsewhere,
@@ -15,7 +17,7 @@
 #
 # When the programs know CURVE (--key, --authorized-workers) every connection uses keys made
 # here, so these runs also prove CURVE across a network; older programs run in plaintext.
-# Needs root, ip and tc (iproute2); exits 77 (ctest's skip) with the reason when it cannot
+# Needs root, ip and tc (iproute2), and nft (nftables) for lossy_link; exits 77 (ctest's skip) with the reason when it cannot
 # build the network. Every namespace and process it makes is gone on every exit path, and no
 # run outlives its own budget (below ctest's timeout, so the trap always gets to run).
 #
@@ -26,12 +28,12 @@ export LC_ALL=C  # a dot in $EPOCHREALTIME and in every number we print
 readonly kSkip=77
 readonly kBudgetSeconds=100
 if [ $# -ne 4 ]; then
-    echo "usage: $0 plain|netem|slow_link|cut_link|stuck_worker RAYFARM RAYFARM_WORKER SCENE" >&2
+    echo "usage: $0 plain|netem|slow_link|lossy_link|cut_link|stuck_worker RAYFARM RAYFARM_WORKER SCENE" >&2
     exit 2
 fi
 readonly scenario=$1 rayfarm=$2 worker_bin=$3 scene=$4
 case $scenario in
-    plain | netem | slow_link | cut_link | stuck_worker) ;;
+    plain | netem | slow_link | lossy_link | cut_link | stuck_worker) ;;
     *) echo "$0: unknown scenario '$scenario'" >&2; exit 2 ;;
 esac
 
@@ -199,6 +201,16 @@ case $scenario in
             esac
         fi
         say "worker 1's link: tbf 64 kbit/s, 8 KB queue, each direction" ;;
+    lossy_link)
+        # A counter on each rule, so that the end can show packets were really dropped.
+        command -v nft >/dev/null || skip "needs 'nft' (Debian package nftables) to drop packets"
+        rules="table inet loss {
+            chain in { type filter hook input priority 0; iifname eth0 numgen random mod 100 < 5 counter drop; }
+            chain out { type filter hook output priority 0; oifname eth0 numgen random mod 100 < 5 counter drop; }
+        }"
+        error=$(ip netns exec "$ns_w1" nft -f - <<<"$rules" 2>&1) ||
+            skip "this kernel refuses the nftables rules ($error): no random loss here"
+        say "worker 1's link: 5% of packets dropped at random, each direction (nftables)" ;;
 esac
 
 # ---- keys, when the programs know them
@@ -375,6 +387,11 @@ say "render: $(seconds_between "$started" "$finished") s; tiles: worker 1 $(tile
     "($(worker_ids w1 | paste -sd ' ')), worker 2 $(tiles_of w2); requeued $(counter tiles_requeued)," \
     "backup copies $(counter backup_copies), timed out $(counter tiles_timed_out)"
 case $scenario in
+    lossy_link)
+        dropped=$(ip netns exec "$ns_w1" nft list table inet loss |
+                      grep -o 'packets [0-9]*' | awk '{ n += $2 } END { print n + 0 }')
+        [ "$dropped" -gt 0 ] || fail "the nftables rules dropped no packet: the link was not lossy"
+        say "packets dropped on worker 1's link: $dropped" ;;
     netem | slow_link)
         say "qdisc at the switch: $(ip netns exec "$ns_sw" tc -s qdisc show dev w1 | tr -s ' \n' ' ')"
         say "qdisc at worker 1: $(ip netns exec "$ns_w1" tc -s qdisc show dev eth0 | tr -s ' \n' ' ')" ;;
