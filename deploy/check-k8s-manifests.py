@@ -31,6 +31,8 @@ import urllib.request
 
 import yaml
 
+from program_help import FlagBook, simple_commands
+
 API_VERSIONS = {"Service": "v1", "PersistentVolumeClaim": "v1", "Deployment": "apps/v1",
                 "Job": "batch/v1"}
 PROGRAMS = ("rayfarm", "rayfarm-worker")
@@ -42,42 +44,12 @@ def problem(where, message):
     problems.append(f"{where}: {message}")
 
 
-def help_flags(command):
-    """The flags a program's --help lists: every --long and -s spelled in it."""
-    text = subprocess.run(command + ["--help"], capture_output=True, text=True, timeout=30,
-                          check=True).stdout
-    return set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*|-[a-zA-Z])(?![\w-])", text))
-
-
-class FlagBook:
-    """--help of each program (and rayfarm's verbs), read once each."""
-
-    def __init__(self, rayfarm, worker):
-        self.paths = {"rayfarm": rayfarm, "rayfarm-worker": worker}
-        self.known = {}
-
-    def flags(self, program, verb):
-        key = (program, verb)
-        if key not in self.known:
-            command = [self.paths[program]] + ([verb] if verb else [])
-            self.known[key] = help_flags(command)
-        return self.known[key]
-
-
 def command_lines(container):
     """The container's command as shell words, one list per simple command: a `sh -c` script
     is split on && and ;, so that each program's words stand alone."""
     words = list(container.get("command") or []) + list(container.get("args") or [])
     if words[:2] in (["/bin/sh", "-c"], ["sh", "-c"]) and len(words) == 3:
-        script = shlex.split(words[2])
-        line = []
-        for word in script:
-            if word in ("&&", ";", "||"):
-                yield line
-                line = []
-            else:
-                line.append(word)
-        yield line
+        yield from simple_commands(shlex.split(words[2]))
     else:
         yield words
 
@@ -108,6 +80,9 @@ def check_container(where, container, volumes, book):
         if program not in PROGRAMS:
             continue
         verb = words[1] if program == "rayfarm" and len(words) > 1 else ""
+        if verb and not book.has_verb(verb):
+            problem(where, f"`rayfarm {verb}`: no such verb in rayfarm --help")
+            continue
         known = book.flags(program, verb)
         used = [w.split("=", 1)[0] for w in words[1:] if re.match(r"-[-a-zA-Z]", w)]
         shown = f"{program} {verb}" if verb else program

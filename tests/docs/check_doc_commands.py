@@ -2,32 +2,29 @@
 """Every command line the docs show must be one the programs accept.
 
 Reads the shell blocks (```sh ... ```) of the given Markdown files, finds each call of
-`rayfarm VERB` or `rayfarm-worker` (with or without a build/bin/ or bin/ before it), and holds
-every --flag on that line to the `--help` of that verb: a flag renamed or removed in the code
-but not in the docs fails here, naming the file and line. Exit 0 when all hold, 1 otherwise.
+`rayfarm VERB` or `rayfarm-worker` (with or without a build/bin/ or bin/ before it, after
+sudo, timeout or variables), and holds its verb to `rayfarm --help` and every flag on it to
+that verb's --help (deploy/program_help.py, which the deploy/k8s/ check uses too): a flag
+renamed or removed in the code but not in the docs fails here, naming the file and line.
+Exit 0 when all hold, 1 otherwise.
 
 Usage: check_doc_commands.py BIN_DIR FILE.md...
 """
+import os
 import re
-import subprocess
+import shlex
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "deploy"))
+from program_help import FlagBook, simple_commands  # noqa: E402
 
 # What may stand before the program in a command: variables, and commands that run another.
 WRAPPERS = {"sudo", "exec", "nohup", "time", "timeout", "env", "srun", "nice"}
-FLAG = re.compile(r"(?<![\w-])(--[a-z][a-z0-9-]*)")
-
-
-def help_text(bin_dir, program, verb, cache):
-    key = (program, verb)
-    if key not in cache:
-        args = [f"{bin_dir}/{program}"] + ([verb] if verb else []) + ["--help"]
-        done = subprocess.run(args, capture_output=True, text=True, timeout=30)
-        cache[key] = done.stdout if done.returncode == 0 else None
-    return cache[key]
 
 
 def shell_lines(path):
-    """(line number, text) of each line inside a ```sh or ```bash block, continuations joined."""
+    """(line number, text) of each line inside a ```sh or ```bash block, continuations joined,
+    comments dropped."""
     inside = False
     pending, start = "", 0
     with open(path, encoding="utf-8") as f:
@@ -48,10 +45,18 @@ def shell_lines(path):
             pending = ""
 
 
+def words_of(line):
+    """The line's shell words; a `$(` or backquote opens a command of its own."""
+    line = re.sub(r"\$\(|`", " ; ", line)
+    try:
+        return shlex.split(line)
+    except ValueError:  # an unbalanced quote in prose-like text: words as written
+        return line.split()
+
+
 def commands(line):
     """(program, verb, flags) of each rayfarm or rayfarm-worker command of a shell line."""
-    for command in re.split(r"\s*(?:\|\||&&|;|\||\$\(|`)\s*", line):
-        words = command.split()
+    for words in simple_commands(words_of(line)):
         while words and (words[0] in WRAPPERS or re.match(r"^[A-Z_]+=", words[0])
                          or words[0].lstrip("-").isdigit()):
             words = words[1:]
@@ -62,34 +67,30 @@ def commands(line):
             continue
         rest = words[1:]
         verb = rest[0] if program == "rayfarm" and rest and not rest[0].startswith("-") else ""
-        # Up to a redirection: what follows is the shell's.
         flags = []
         for word in rest:
             if word.startswith((">", "<", "2>")):
-                break
-            flags += FLAG.findall(word.split("=")[0])
+                break  # a redirection: what follows is the shell's
+            if re.match(r"-[-a-zA-Z]", word):
+                flags.append(word.split("=", 1)[0])
         yield program, verb, flags
 
 
 def main():
     bin_dir, files = sys.argv[1], sys.argv[2:]
-    cache, problems, checked = {}, [], 0
+    book = FlagBook(os.path.join(bin_dir, "rayfarm"), os.path.join(bin_dir, "rayfarm-worker"))
+    problems, checked = [], 0
     for path in files:
         for number, line in shell_lines(path):
-            for words in commands(line):
-                program, verb, flags = words
-                text = help_text(bin_dir, program, verb, cache)
+            for program, verb, flags in commands(line):
                 where = f"{path}:{number}"
-                # `rayfarm NOVERB --help` prints the main help: the verb must be listed there.
-                main_help = help_text(bin_dir, program, "", cache) or ""
-                if verb and not re.search(rf"^  {re.escape(verb)}\s", main_help, re.M):
-                    text = None
-                if text is None:
-                    problems.append(f"{where}: '{program} {verb}' has no --help: not a verb")
+                if verb and not book.has_verb(verb):
+                    problems.append(f"{where}: 'rayfarm {verb}': no such verb in rayfarm --help")
                     continue
+                known = book.flags(program, verb)
                 for flag in flags:
                     checked += 1
-                    if not re.search(rf"(?<![\w-]){re.escape(flag)}(?![\w-])", text):
+                    if flag not in known:
                         problems.append(f"{where}: {program} {verb}: no flag {flag}")
     for p in problems:
         print(p, file=sys.stderr)
