@@ -94,8 +94,13 @@ protected:
         args.insert(args.end(), extra.begin(), extra.end());
         return args;
     }
-    std::vector<std::string> FarmArgs(std::vector<std::string> extra = {}) const {
-        extra.insert(extra.begin(), {"--workers", "2", "--worker-timeout", "20"});
+    // The farm of most tests: two local workers.
+    static std::vector<std::string> LocalFarm() {
+        return {"--workers", "2", "--worker-timeout", "20"};
+    }
+    std::vector<std::string> FarmArgs(std::vector<std::string> extra = {},
+                                      const std::vector<std::string>& farm = LocalFarm()) const {
+        extra.insert(extra.begin(), farm.begin(), farm.end());
         return RenderArgs(ScenePath(), Output(), extra);
     }
     std::string Output() const { return dir_.path() + "/farm.exr"; }
@@ -109,8 +114,10 @@ protected:
     }
 
     // Starts a slow farm render and returns it once `tiles` tiles are journalled.
-    std::unique_ptr<ChildProcess> StartAndWaitForTiles(int tiles, const std::string& log) {
-        auto render = std::make_unique<ChildProcess>(Rayfarm(), FarmArgs({kSlowWorkers}), log);
+    std::unique_ptr<ChildProcess> StartAndWaitForTiles(
+        int tiles, const std::string& log, const std::vector<std::string>& farm = LocalFarm()) {
+        auto render =
+            std::make_unique<ChildProcess>(Rayfarm(), FarmArgs({kSlowWorkers}, farm), log);
         util::Stopwatch clock;
         while (JournalledTiles() < tiles && clock.Seconds() < kJournalSeconds && !render->Wait(0)) {
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -128,9 +135,10 @@ protected:
     }
 
     // The resumed render finished with the single-process image; the tiles it reused.
-    int ExpectResumedToTheSameImage(const std::string& log) {
+    int ExpectResumedToTheSameImage(const std::string& log,
+                                    const std::vector<std::string>& farm = LocalFarm()) {
         const std::string stats = dir_.path() + "/stats.json";
-        const int status = Run(FarmArgs({"--resume", "--stats", stats}), log);
+        const int status = Run(FarmArgs({"--resume", "--stats", stats}, farm), log);
         EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadFile(log);
         Expected<image::Image> image = image::ReadImage(Output());
         EXPECT_TRUE(image.ok()) << image.status().message();
@@ -171,6 +179,28 @@ TEST_F(ChaosResumeTest, KillNineAtSeveralMomentsThenResumeGivesTheSameBytes) {
         EXPECT_GT(reused, 0);
         EXPECT_LT(reused, kTiles);
     }
+}
+
+// A worker the coordinator did not start (one of another machine's) outlives it: it notices the
+// silence, reconnects with back-off and serves the resumed render, never restarted. It is the
+// only worker, so the resumed image is its tiles and the journal's.
+TEST_F(ChaosResumeTest, ARemoteWorkerServesTheResumedRenderWithoutARestart) {
+    const std::string endpoint = "ipc://" + dir_.path() + "/farm.ipc";
+    ChildProcess worker(WorkerBinary(),
+                        {"--connect", endpoint, "--threads", "1", "--test-tile-delay-ms", "40"},
+                        Log("worker"));
+    const std::vector<std::string> remoteOnly = {"--listen", endpoint, "--worker-timeout", "30"};
+    {
+        std::unique_ptr<ChildProcess> render =
+            StartAndWaitForTiles(kTiles / 3, Log("killed"), remoteOnly);
+        render->Signal(SIGKILL);
+        ASSERT_TRUE(render->Wait(10).has_value());
+    }
+    ASSERT_FALSE(Gone(worker.pid())) << ReadFile(Log("worker"));
+    const int reused = ExpectResumedToTheSameImage(Log("resumed"), remoteOnly);
+    EXPECT_GT(reused, 0);
+    EXPECT_LT(reused, kTiles) << "the worker rendered nothing for the resumed render";
+    EXPECT_FALSE(Gone(worker.pid())) << "the worker exited: " << ReadFile(Log("worker"));
 }
 
 // No local worker outlives its coordinator: they die with it (PR_SET_PDEATHSIG), or else when
